@@ -1,0 +1,3 @@
+from prctl.cli.app import main
+
+main()

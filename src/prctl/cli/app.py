@@ -1,0 +1,45 @@
+"""The `prctl` application: registers each command and turns errors into exit codes.
+
+Command modules import only typer at the top, so `prctl --help` stays fast; numpy,
+pint and the board backends are imported inside the commands that need them.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+import typer
+
+from prctl.cli.check_config import check_config
+from prctl.cli.plan import plan
+
+app = typer.Typer(
+    name="prctl",
+    help="Real-time DAQ controller for the two-axis prismatic-revolute manipulator.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.command("plan")(plan)
+app.command("check-config")(check_config)
+
+EXIT_INTERRUPTED = 130
+
+
+def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) -> None:
+    print(f"warning: {message}", file=sys.stderr)
+
+
+def main() -> None:
+    from prctl.errors import PrctlError
+
+    warnings.showwarning = _one_line_warning
+    try:
+        app()
+    except PrctlError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(exc.exit_code)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        sys.exit(EXIT_INTERRUPTED)

@@ -1,0 +1,37 @@
+"""Option parsing shared by the commands: quantities with units, rigs, one-line errors."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from prctl.config import RigConfig
+
+RIG_HELP = "a shipped rig name (prototype, model) or a path to a rig TOML file"
+LENGTH_HELP = "a length; a bare number is in inches, or give a unit (3.5mm)"
+ANGLE_HELP = "an angle; a bare number is in radians, or give a unit (5deg)"
+TIME_HELP = "a time; a bare number is in seconds, or give a unit (1500ms)"
+
+
+def length(text: str, option: str) -> float:
+    from prctl.units import cli_quantity
+
+    return cli_quantity(text, bare_unit="in", si_unit="m", option=option)
+
+
+def angle(text: str, option: str) -> float:
+    from prctl.units import cli_quantity
+
+    return cli_quantity(text, bare_unit="rad", si_unit="rad", option=option)
+
+
+def duration(text: str, option: str) -> float:
+    from prctl.units import cli_quantity
+
+    return cli_quantity(text, bare_unit="s", si_unit="s", option=option)
+
+
+def rig(name: str) -> RigConfig:
+    from prctl.config import load_rig
+
+    return load_rig(name)

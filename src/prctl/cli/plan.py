@@ -1,0 +1,62 @@
+"""`prctl plan`: the table of a move, computed without hardware."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from prctl.cli import options
+
+
+def plan(
+    rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
+    x: Annotated[str, typer.Option("--x", help="picture point x; " + options.LENGTH_HELP)],
+    y: Annotated[str, typer.Option("--y", help="picture point y; " + options.LENGTH_HELP)],
+    out: Annotated[Path, typer.Option("--out", help="directory for table.csv and legacy/")],
+    from_theta: Annotated[
+        str | None,
+        typer.Option("--from-theta", help="start theta (default 0); " + options.ANGLE_HELP),
+    ] = None,
+    from_xoa: Annotated[
+        str | None,
+        typer.Option(
+            "--from-xoa", help="start xoa (default the rig's home); " + options.LENGTH_HELP
+        ),
+    ] = None,
+    move_time: Annotated[
+        str | None,
+        typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
+    ] = None,
+    coupled: Annotated[
+        bool, typer.Option("--coupled", help="add the link dynamics (seed A.32) to the feedforward")
+    ] = False,
+) -> None:
+    """Plan a move and compute its command table; writes DIR/table.csv and DIR/legacy/."""
+    from prctl.moveplan import home_pose, plan_table
+    from prctl.planner import Pose
+    from prctl.tablefile import save_table
+
+    config = options.rig(rig)
+    home = home_pose(config)
+    start = Pose(
+        theta=home.theta if from_theta is None else options.angle(from_theta, "--from-theta"),
+        xoa=home.xoa if from_xoa is None else options.length(from_xoa, "--from-xoa"),
+    )
+    table = plan_table(
+        config,
+        start,
+        options.length(x, "--x"),
+        options.length(y, "--y"),
+        move_time=None if move_time is None else options.duration(move_time, "--move-time"),
+        coupled=coupled,
+    )
+    save_table(out, table)
+    tr = table.trajectory
+    typer.echo(
+        f"planned {tr.ticks} samples over {tr.t[-1]:.2f} s: theta {tr.theta[0]:+.5f} -> "
+        f"{tr.theta[-1]:+.5f} rad, xoa {tr.xoa[0]:.5f} -> {tr.xoa[-1]:.5f} m; "
+        f"{table.clipped} D/A samples clipped"
+    )
+    typer.echo(str(out))

@@ -1,0 +1,81 @@
+"""The exception hierarchy: one root, each subclass also the builtin it behaves like.
+
+Every error carries the values involved, so a caller can act on them and the CLI can
+print one line naming what is wrong and how to fix it.
+"""
+
+from __future__ import annotations
+
+
+class PrctlError(Exception):
+    """Root of every error prctl raises on purpose."""
+
+    exit_code: int = 1
+
+
+class ConfigError(PrctlError, ValueError):
+    """A rig config, plant overlay or argument is wrong; nothing has moved."""
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, key: str | None = None, source: str | None = None) -> None:
+        self.key = key
+        self.source = source
+        where = ""
+        if source and key:
+            where = f"{source}: {key}: "
+        elif source:
+            where = f"{source}: "
+        elif key:
+            where = f"{key}: "
+        super().__init__(where + message)
+
+
+class UnreachableError(PrctlError, ValueError):
+    """The requested move leaves the workspace or the travel limits; nothing has moved."""
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, sample: int | None = None) -> None:
+        self.sample = sample
+        super().__init__(message)
+
+
+class BoardUrlError(ConfigError):
+    """A board URL has an unknown scheme or option."""
+
+
+class DriverMissingError(PrctlError, ImportError):
+    """A board backend's vendor library is not installed."""
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, hint: str) -> None:
+        self.hint = hint
+        super().__init__(f"{message}; {hint}")
+
+
+class BoardError(PrctlError, RuntimeError):
+    """The board failed: a move in progress aborts with the outputs zeroed."""
+
+    def __init__(self, message: str, *, code: int | None = None) -> None:
+        self.code = code
+        super().__init__(message)
+
+
+class BoardOpenError(BoardError):
+    """The board cannot be opened or lacks what the rig needs; nothing has moved."""
+
+    exit_code = 2
+
+
+class BoardTimeoutError(BoardError, TimeoutError):
+    """A board call did not answer in time."""
+
+
+class SafetyError(PrctlError, RuntimeError):
+    """A safety check tripped mid-move (travel, sensor range, timing)."""
+
+
+class ServiceError(PrctlError, RuntimeError):
+    """The service could not be reached or refused the request."""
