@@ -1,0 +1,46 @@
+"""`index.html`: the run's summary and its figures, one self-contained page.
+
+No external assets: the CSS is inline and the images are referenced by file name, so
+the figures directory can be copied or archived and still opens anywhere.
+"""
+
+from __future__ import annotations
+
+from html import escape
+from pathlib import Path
+
+from prctl.figures.summary import summary_rows
+from prctl.records.reader import RunRecord
+
+CSS = """
+body { font-family: sans-serif; margin: 2em; color: #222; }
+table { border-collapse: collapse; margin-bottom: 2em; }
+th, td { text-align: left; padding: 0.2em 1em; border-bottom: 1px solid #ddd; }
+th { font-weight: normal; color: #555; }
+figure { margin: 0 0 2em 0; }
+img { max-width: 100%; border: 1px solid #ccc; }
+"""
+
+
+def write_index(out_dir: Path, record: RunRecord, images: list[tuple[Path, str]]) -> Path:
+    """Write `out_dir/index.html` for `images` ((png path, caption)) inside `out_dir`."""
+    title = f"Run {record.path.resolve().name}"
+    rows = "\n".join(
+        f"<tr><th>{escape(label)}</th><td>{escape(value)}</td></tr>"
+        for label, value in summary_rows(record)
+    )
+    figures = "\n".join(
+        f'<figure><img src="{escape(png.relative_to(out_dir).as_posix())}" '
+        f'alt="{escape(caption)}"><figcaption>{escape(caption)}</figcaption></figure>'
+        for png, caption in images
+    )
+    page = (
+        "<!DOCTYPE html>\n"
+        f'<html lang="en"><head><meta charset="utf-8"><title>{escape(title)}</title>'
+        f"<style>{CSS}</style></head>\n<body>\n<h1>{escape(title)}</h1>\n"
+        f"<p>{escape(str(record.path))}</p>\n<table>\n{rows}\n</table>\n{figures}\n"
+        "</body></html>\n"
+    )
+    path = out_dir / "index.html"
+    path.write_text(page, encoding="utf-8")
+    return path

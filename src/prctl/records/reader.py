@@ -1,0 +1,163 @@
+"""Reading a run directory back (SPEC.md §8, §9) for figures and comparisons.
+
+A directory that is not a run is refused with one `ConfigError` line naming what is
+missing, before anything is plotted.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from prctl.config import RigConfig, load_rig, validate_rig
+from prctl.errors import ConfigError
+from prctl.tablefile import read_table_csv
+
+FloatArray = NDArray[np.float64]
+
+SAMPLE_COLUMNS = (
+    "t_s",
+    "lateness_s",
+    "ai0_v",
+    "ai1_v",
+    "ai2_v",
+    "ai3_v",
+    "ao0_v",
+    "ao1_v",
+    "theta_rad",
+    "xoa_m",
+)
+TABLE_COLUMNS = ("t_s", "theta_rad", "xoa_m", "ao0_v", "ao1_v")
+#: the meta.json keys the figures cannot do without (dotted: nested objects)
+META_KEYS = (
+    "status",
+    "rig",
+    "target.x_m",
+    "target.y_m",
+    "start.theta_rad",
+    "start.xoa_m",
+    "timing.period_s",
+)
+#: where the runner keeps the rig's TOML as it was read (`RigConfig.raw`)
+CONFIG_KEY = "config"
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run as it was saved: meta.json, samples.csv and table.csv by column."""
+
+    path: Path
+    meta: dict[str, Any]
+    #: numeric samples.csv columns
+    samples: dict[str, FloatArray]
+    #: samples.csv columns that hold text (e.g. the phase of each tick)
+    labels: dict[str, NDArray[np.str_]]
+    table: dict[str, FloatArray]
+
+    def value(self, dotted: str) -> Any:
+        """A meta.json value by its dotted key (`target.x_m`); None when absent."""
+        return lookup(self.meta, dotted)
+
+
+def lookup(meta: Mapping[str, Any], dotted: str) -> Any:
+    node: Any = meta
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def _not_a_run(run_dir: Path, what: str) -> ConfigError:
+    return ConfigError(f"not a run directory: {what}", source=str(run_dir))
+
+
+def _read_meta(run_dir: Path) -> dict[str, Any]:
+    path = run_dir / "meta.json"
+    if not path.is_file():
+        raise _not_a_run(run_dir, "no meta.json")
+    try:
+        meta = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _not_a_run(run_dir, f"meta.json is not readable JSON ({exc})") from None
+    if not isinstance(meta, dict):
+        raise _not_a_run(run_dir, "meta.json is not a JSON object")
+    missing = [key for key in META_KEYS if lookup(meta, key) is None]
+    if missing:
+        raise _not_a_run(run_dir, f"meta.json lacks {', '.join(missing)}")
+    return meta
+
+
+def _column(values: list[str]) -> FloatArray | NDArray[np.str_]:
+    try:
+        return np.array([float(v) for v in values], dtype=np.float64)
+    except ValueError:
+        return np.array(values, dtype=np.str_)
+
+
+def _read_samples(run_dir: Path) -> tuple[dict[str, FloatArray], dict[str, NDArray[np.str_]]]:
+    path = run_dir / "samples.csv"
+    if not path.is_file():
+        raise _not_a_run(run_dir, "no samples.csv")
+    with path.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise _not_a_run(run_dir, "samples.csv is empty (no header)")
+    header = [name.strip() for name in rows[0]]
+    missing = [name for name in SAMPLE_COLUMNS if name not in header]
+    if missing:
+        raise _not_a_run(run_dir, f"samples.csv lacks columns {', '.join(missing)}")
+    body = rows[1:]
+    short = next((i for i, row in enumerate(body, start=2) if len(row) != len(header)), None)
+    if short is not None:
+        raise _not_a_run(run_dir, f"samples.csv line {short} does not have {len(header)} fields")
+    numbers: dict[str, FloatArray] = {}
+    labels: dict[str, NDArray[np.str_]] = {}
+    for i, name in enumerate(header):
+        column = _column([row[i].strip() for row in body])
+        if column.dtype == np.float64:
+            numbers[name] = column.astype(np.float64)
+        elif name in SAMPLE_COLUMNS:
+            raise _not_a_run(run_dir, f"samples.csv column {name} is not numeric")
+        else:
+            labels[name] = column.astype(np.str_)
+    return numbers, labels
+
+
+def _read_table(run_dir: Path) -> dict[str, FloatArray]:
+    path = run_dir / "table.csv"
+    if not path.is_file():
+        raise _not_a_run(run_dir, "no table.csv")
+    try:
+        table = read_table_csv(path)
+    except (OSError, ValueError) as exc:
+        raise _not_a_run(run_dir, f"table.csv is not readable ({exc})") from None
+    missing = [name for name in TABLE_COLUMNS if name not in table]
+    if missing:
+        raise _not_a_run(run_dir, f"table.csv lacks columns {', '.join(missing)}")
+    return table
+
+
+def load_run(run_dir: Path | str) -> RunRecord:
+    """Read a run directory; raises `ConfigError` (one line) when it is not a run."""
+    path = Path(run_dir)
+    if not path.is_dir():
+        raise ConfigError("no such run directory", source=str(path))
+    meta = _read_meta(path)
+    samples, labels = _read_samples(path)
+    return RunRecord(path=path, meta=meta, samples=samples, labels=labels, table=_read_table(path))
+
+
+def record_rig(record: RunRecord) -> RigConfig:
+    """The rig the run used: its config snapshot in meta.json, else the rig by name."""
+    snapshot = record.meta.get(CONFIG_KEY)
+    if isinstance(snapshot, Mapping):
+        return validate_rig(snapshot, f"{record.path / 'meta.json'}: {CONFIG_KEY}")
+    return load_rig(str(record.meta["rig"]))

@@ -1,0 +1,55 @@
+"""`prctl plot` end to end on a synthetic record, and its one-line refusal of a non-run."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from prctl.cli.app import app, main
+
+MakeRun = Callable[..., Path]
+
+
+def test_plot_writes_figures_where_it_says(make_run: MakeRun, tmp_path: Path) -> None:
+    run = make_run()
+    out = tmp_path / "elsewhere"
+    result = CliRunner().invoke(app, ["plot", str(run), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert result.output.strip().splitlines()[-1] == str(out / "index.html")
+    assert sorted(p.name for p in out.iterdir()) == [
+        "index.html",
+        "joints.png",
+        "loopback.png",
+        "path.png",
+        "timing.png",
+    ]
+    assert not (run / "figures").exists()
+
+
+@pytest.mark.parametrize(
+    ("remove", "expected"), [(None, "no such run directory"), ("samples.csv", "no samples.csv")]
+)
+def test_a_bad_run_dir_exits_2_with_one_line(
+    make_run: MakeRun,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    remove: str | None,
+    expected: str,
+) -> None:
+    run = tmp_path / "not-a-run"
+    if remove is not None:
+        run = make_run()
+        (run / remove).unlink()
+    monkeypatch.setattr(sys, "argv", ["prctl", "plot", str(run)])
+    with pytest.raises(SystemExit) as caught:
+        main()
+    assert caught.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert err.startswith(f"error: {run}: ")
+    assert expected in err

@@ -1,0 +1,179 @@
+"""The figures' content, read back from matplotlib's objects, and the index page."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.axes import Axes
+from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
+from numpy.typing import ArrayLike
+
+from prctl.config import load_rig
+from prctl.figures.index import write_index
+from prctl.figures.joints import joints_figure
+from prctl.figures.loopback import loopback_figure
+from prctl.figures.path import path_figure
+from prctl.figures.render import render_run, run_figures
+from prctl.figures.timing import timing_figure
+from prctl.records.reader import FloatArray, RunRecord, load_run
+
+MakeRun = Callable[..., Path]
+
+
+@pytest.fixture
+def record(make_run: MakeRun) -> RunRecord:
+    return load_run(make_run())
+
+
+def _line(ax: Axes, label_part: str) -> Line2D:
+    matches = [line for line in ax.get_lines() if label_part in str(line.get_label())]
+    assert len(matches) == 1, [line.get_label() for line in ax.get_lines()]
+    return matches[0]
+
+
+def _xy(line: Line2D) -> tuple[FloatArray, FloatArray]:
+    return (
+        np.asarray(line.get_xdata(), dtype=np.float64),
+        np.asarray(line.get_ydata(), dtype=np.float64),
+    )
+
+
+def _assert_line(line: Line2D, x: ArrayLike, y: ArrayLike) -> None:
+    line_x, line_y = _xy(line)
+    np.testing.assert_array_equal(line_x, x)
+    np.testing.assert_array_equal(line_y, y)
+
+
+def _legend_texts(ax: Axes) -> list[str]:
+    legend = ax.get_legend()
+    assert legend is not None
+    return [text.get_text() for text in legend.get_texts()]
+
+
+def test_joints_planned_and_measured(record: RunRecord) -> None:
+    fig = joints_figure(record)
+    assert fig.get_suptitle()
+    theta_ax, xoa_ax = fig.axes
+    for ax, column, unit in ((theta_ax, "theta_rad", "(rad)"), (xoa_ax, "xoa_m", "(m)")):
+        _assert_line(_line(ax, "planned"), record.table["t_s"], record.table[column])
+        _assert_line(_line(ax, "measured"), record.samples["t_s"], record.samples[column])
+        assert unit in ax.get_ylabel()
+        assert "(s)" in ax.get_xlabel()
+        assert ax.get_title()
+        assert len(_legend_texts(ax)) == 2
+
+
+def test_loopback_pairs_each_dac_with_its_channel(record: RunRecord) -> None:
+    fig = loopback_figure(record)
+    t = record.samples["t_s"]
+    for ax, (ao, ai) in zip(fig.axes, (("ao0_v", "ai0_v"), ("ao1_v", "ai2_v")), strict=True):
+        _assert_line(_line(ax, ao), t, record.samples[ao])
+        _assert_line(_line(ax, ai), t, record.samples[ai])
+        assert "(V)" in ax.get_ylabel()
+        assert "(s)" in ax.get_xlabel()
+        assert len(_legend_texts(ax)) == 2
+
+
+def test_paths_of_tip_and_picture_point(record: RunRecord) -> None:
+    geometry = load_rig("prototype").geometry
+    (ax,) = path_figure(record, geometry).axes
+    x, y = record.meta["target"]["x_m"], record.meta["target"]["y_m"]
+    for joints, which in ((record.samples, "measured"), (record.table, "planned")):
+        tip_x = joints["xoa_m"] + geometry.l1 * np.cos(joints["theta_rad"])
+        tip_y = geometry.l1 * np.sin(joints["theta_rad"])
+        line_x, line_y = _xy(_line(ax, f"tip, {which}"))
+        np.testing.assert_allclose(line_x, tip_x, rtol=1e-12)
+        np.testing.assert_allclose(line_y, tip_y, rtol=1e-12)
+        line_x, line_y = _xy(_line(ax, f"picture point, {which}"))
+        np.testing.assert_allclose(line_x, tip_x + x, rtol=1e-12)
+        np.testing.assert_allclose(line_y, tip_y + y, rtol=1e-12)
+    _assert_line(_line(ax, "camera"), [geometry.x_camera], [0.0])
+    assert "(m)" in ax.get_xlabel()
+    assert "(m)" in ax.get_ylabel()
+    assert len(_legend_texts(ax)) == 5
+
+
+def test_the_measured_picture_point_ends_under_the_camera(record: RunRecord) -> None:
+    geometry = load_rig("prototype").geometry
+    (ax,) = path_figure(record, geometry).axes
+    picture_x, picture_y = _xy(_line(ax, "picture point, planned"))
+    assert picture_x[-1] == pytest.approx(geometry.x_camera, abs=1e-9)
+    assert picture_y[-1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_timing_marks_p99_and_overruns(record: RunRecord) -> None:
+    fig = timing_figure(record)
+    over_time, histogram = fig.axes
+    late_ms = record.samples["lateness_s"] * 1e3
+    _assert_line(_line(over_time, "lateness"), record.samples["t_s"], late_ms)
+    overruns = _line(over_time, "overruns")
+    late = np.flatnonzero(record.samples["lateness_s"] >= record.meta["timing"]["period_s"])
+    assert late.size == record.meta["timing"]["overruns"]
+    _assert_line(overruns, record.samples["t_s"][late], late_ms[late])
+    assert f"{late.size} reported" in str(overruns.get_label())
+    p99_ms = record.meta["timing"]["lateness_p99_s"] * 1e3
+    np.testing.assert_allclose(_xy(_line(over_time, "p99"))[1], [p99_ms, p99_ms])
+    np.testing.assert_allclose(_xy(_line(histogram, "p99"))[0], [p99_ms, p99_ms])
+    counts = sum(bar.get_height() for bar in histogram.patches if isinstance(bar, Rectangle))
+    assert counts == late_ms.size
+    assert "(ms)" in over_time.get_ylabel()
+    assert "(ms)" in histogram.get_xlabel()
+    assert any("overruns" in text for text in _legend_texts(histogram))
+
+
+def test_timing_without_a_reported_p99_uses_the_samples(make_run: MakeRun) -> None:
+    record = load_run(make_run())
+    del record.meta["timing"]["lateness_p99_s"]
+    (over_time, _) = timing_figure(record).axes
+    expected = np.percentile(record.samples["lateness_s"], 99) * 1e3
+    assert _xy(_line(over_time, "p99"))[1][0] == pytest.approx(expected)
+
+
+def test_figures_use_the_config_snapshot(record: RunRecord) -> None:
+    record.meta["config"]["geometry"]["x_camera"] = "5.5 in"
+    path_fig = next(fig for name, _, fig in run_figures(record) if name == "path.png")
+    _assert_line(_line(path_fig.axes[0], "camera"), [5.5 * 0.0254], [0.0])
+
+
+def test_index_references_every_png_and_the_summary(record: RunRecord) -> None:
+    rendered = render_run(record)
+    assert rendered.index == record.path / "figures" / "index.html"
+    html = rendered.index.read_text()
+    sources = re.findall(r'<img src="([^"]+)"', html)
+    assert sorted(sources) == sorted(png.name for png in rendered.pngs)
+    assert len(sources) == 4
+    for png in rendered.pngs:
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    meta = record.meta
+    for value in (
+        meta["status"],
+        meta["reason"],
+        meta["board"],
+        "0.0035 m",  # target x and y
+        "0.01 rad",  # start theta
+        "0.085 m",  # start xoa
+        f"{meta['final']['theta_rad']:.6g} rad",
+        f"{meta['error_pu']['x']:.6g}",
+        f"{meta['error_pu']['y']:.6g}",
+        "0.01 s",  # period
+        f"<td>{meta['timing']['ticks']}</td>",
+        f"{meta['timing']['lateness_p99_s']:.6g} s",
+        f"<td>{meta['timing']['overruns']}</td>",
+        "0.1.0",  # version: other scalar keys are shown too
+    ):
+        assert value in html, value
+    assert not re.search(r"(src|href)=\"(https?:|//|/)", html)
+    assert "<link" not in html
+    assert "<script" not in html
+
+
+def test_index_escapes_the_reason(make_run: MakeRun, tmp_path: Path) -> None:
+    record = load_run(make_run(meta_changes={"status": "failed", "reason": "A/D <ai-error>"}))
+    html = write_index(tmp_path, record, []).read_text()
+    assert "A/D &lt;ai-error&gt;" in html
+    assert "<td>failed</td>" in html
