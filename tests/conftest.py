@@ -1,134 +1,18 @@
-"""Shared fixtures: a synthetic run directory that follows the record contract (SPEC.md §8, §9).
-
-Built from the real planned table (`prctl.moveplan.plan_table`) and made-up measurements
-(a lagging, slightly wavy follow of the plan, loop-back with noise, a few late ticks), so
-the reader and the figures are tested without the runner.
-"""
+"""Fixtures shared by every test directory."""
 
 from __future__ import annotations
 
-import csv
-import json
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
-from prctl.config import RigConfig, load_rig
-from prctl.moveplan import plan_table
-from prctl.planner import Pose
-from prctl.tablefile import write_table_csv
-
-SETTLE_TICKS = 20
-#: ticks that start a whole period late (overruns) in the synthetic record
-LATE_TICKS = (50, 51)
-TARGET_M = (0.0035, 0.0035)
-START = Pose(theta=0.01, xoa=0.085)
-
-MakeRun = Callable[..., Path]
-
-
-def _samples(rig: RigConfig, start: Pose, x: float, y: float, out: Path) -> dict[str, Any]:
-    table = plan_table(rig, start, x, y)
-    write_table_csv(out / "table.csv", table)
-    tr = table.trajectory
-    period = rig.control.period
-    n = tr.ticks + SETTLE_TICKS
-    k = np.arange(n)
-    rng = np.random.default_rng(7)
-    held = np.minimum(np.maximum(k - 2, 0), tr.ticks - 1)  # two ticks behind the plan
-    theta = tr.theta[held] + 2e-3 * np.sin(k / 15.0)
-    xoa = tr.xoa[held] - 1e-4 * np.sin(k / 20.0)
-    ao0 = np.concatenate([table.theta.dac, np.zeros(SETTLE_TICKS)])
-    ao1 = np.concatenate([table.xoa.dac, np.zeros(SETTLE_TICKS)])
-    lateness = rng.exponential(3e-5, n)
-    lateness[list(LATE_TICKS)] = 1.2 * period
-    return {
-        "t_s": k * period,
-        "lateness_s": lateness,
-        "ai0_v": np.concatenate([[0.0], ao0[:-1]]) + rng.normal(0, 2e-3, n),
-        "ai1_v": (theta - rig.theta.sensor_offset) / rig.theta.sensor_gain,
-        "ai2_v": np.concatenate([[0.0], ao1[:-1]]) + rng.normal(0, 2e-3, n),
-        "ai3_v": (xoa - rig.xoa.sensor_offset) / rig.xoa.sensor_gain,
-        "ao0_v": ao0,
-        "ao1_v": ao1,
-        "theta_rad": theta,
-        "xoa_m": xoa,
-        "phase": np.where(k < tr.ticks, "move", "settle"),
-    }
-
-
-def write_samples_csv(path: Path, columns: dict[str, Any]) -> None:
-    names = list(columns)
-    with path.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(names)
-        for row in zip(*(columns[name] for name in names), strict=True):
-            writer.writerow([v if isinstance(v, str) else repr(float(v)) for v in row])
-
-
-def _meta(
-    rig: RigConfig, columns: dict[str, Any], start: Pose, x: float, y: float
-) -> dict[str, Any]:
-    final_theta = float(columns["theta_rad"][-1])
-    final_xoa = float(columns["xoa_m"][-1])
-    tip_x = final_xoa + rig.geometry.l1 * np.cos(final_theta)
-    tip_y = rig.geometry.l1 * np.sin(final_theta)
-    lateness = columns["lateness_s"]
-    return {
-        "status": "completed",
-        "reason": "move completed",
-        "rig": rig.name,
-        "board": "sim://?seed=7",
-        "config": rig.raw,
-        "target": {"x_m": x, "y_m": y},
-        "start": {"theta_rad": start.theta, "xoa_m": start.xoa},
-        "final": {"theta_rad": final_theta, "xoa_m": final_xoa},
-        "error_pu": {
-            "x": (x - (rig.geometry.x_camera - tip_x)) / x,
-            "y": (y + tip_y) / y,
-        },
-        "timing": {
-            "period_s": rig.control.period,
-            "ticks": len(lateness),
-            "lateness_p50_s": float(np.percentile(lateness, 50)),
-            "lateness_p99_s": float(np.percentile(lateness, 99)),
-            "lateness_max_s": float(lateness.max()),
-            "overruns": len(LATE_TICKS),
-        },
-        "outputs_zeroed": True,
-        "version": "0.1.0",
-    }
-
-
-def synthesise_run(
-    out: Path,
-    *,
-    rig: str = "prototype",
-    start: Pose = START,
-    target: tuple[float, float] = TARGET_M,
-    with_config: bool = True,
-    meta_changes: dict[str, Any] | None = None,
-) -> Path:
-    """Write meta.json, samples.csv and table.csv of a plausible run into `out`."""
-    out.mkdir(parents=True, exist_ok=True)
-    x, y = target
-    config = load_rig(rig)
-    columns = _samples(config, start, x, y, out)
-    meta = _meta(config, columns, start, x, y)
-    if not with_config:
-        del meta["config"]
-    meta.update(meta_changes or {})
-    write_samples_csv(out / "samples.csv", columns)
-    (out / "meta.json").write_text(json.dumps(meta, indent=2))
-    return out
+from tests.synthrun import MakeRun, synthesise_run
 
 
 @pytest.fixture
 def make_run(tmp_path: Path) -> MakeRun:
-    """A factory of synthetic run directories under the test's tmp_path."""
+    """A factory of synthetic run directories (tests/synthrun.py) under tmp_path."""
     count = iter(range(1000))
 
     def make(**options: Any) -> Path:

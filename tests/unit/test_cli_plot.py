@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
 from prctl.cli.app import app, main
-
-MakeRun = Callable[..., Path]
+from tests.synthrun import MakeRun
 
 
 def test_plot_writes_figures_where_it_says(make_run: MakeRun, tmp_path: Path) -> None:

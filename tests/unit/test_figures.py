@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -21,8 +20,7 @@ from prctl.figures.path import path_figure
 from prctl.figures.render import render_run, run_figures
 from prctl.figures.timing import timing_figure
 from prctl.records.reader import FloatArray, RunRecord, load_run
-
-MakeRun = Callable[..., Path]
+from tests.synthrun import MakeRun
 
 
 @pytest.fixture

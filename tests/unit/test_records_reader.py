@@ -13,24 +13,20 @@ import pytest
 from prctl.config import load_rig
 from prctl.errors import ConfigError
 from prctl.moveplan import plan_table
-from prctl.planner import Pose
 from prctl.records.reader import load_run, record_rig
-
-MakeRun = Callable[..., Path]
-START = Pose(theta=0.01, xoa=0.085)
-TARGET = (0.0035, 0.0035)
+from tests.synthrun import START, TARGET_M, MakeRun
 
 
 def test_reads_table_samples_and_meta(make_run: MakeRun) -> None:
-    record = load_run(make_run(start=START, target=TARGET))
-    planned = plan_table(load_rig("prototype"), START, *TARGET)
+    record = load_run(make_run(start=START, target=TARGET_M))
+    planned = plan_table(load_rig("prototype"), START, *TARGET_M)
     np.testing.assert_allclose(record.table["theta_rad"], planned.trajectory.theta, rtol=1e-9)
     np.testing.assert_allclose(record.table["ao1_v"], planned.xoa.dac, rtol=1e-9)
     period = load_rig("prototype").control.period
     n = record.samples["t_s"].size
     np.testing.assert_allclose(record.samples["t_s"], np.arange(n) * period)
     assert record.samples["ao0_v"][: planned.trajectory.ticks] == pytest.approx(planned.theta.dac)
-    assert record.value("target.x_m") == TARGET[0]
+    assert record.value("target.x_m") == TARGET_M[0]
     assert record.value("timing.nonexistent") is None
 
 
