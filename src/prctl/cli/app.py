@@ -12,6 +12,7 @@ import warnings
 import typer
 
 from prctl.cli.check_config import check_config
+from prctl.cli.compare import compare
 from prctl.cli.plan import plan
 from prctl.cli.plot import plot
 
@@ -25,6 +26,7 @@ app = typer.Typer(
 app.command("plan")(plan)
 app.command("check-config")(check_config)
 app.command("plot")(plot)
+app.command("compare")(compare)
 
 EXIT_INTERRUPTED = 130
 

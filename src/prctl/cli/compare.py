@@ -1,0 +1,65 @@
+"""`prctl compare`: replay a recorded run's D/A volts into the plant model, side by side."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from prctl.cli.plot import RUN_DIR_HELP
+
+
+def compare(
+    run_dir: Annotated[Path, typer.Argument(help=RUN_DIR_HELP)],
+    plant: Annotated[
+        str | None,
+        typer.Option(
+            "--plant", help="overlay a plant file (configs/plants/ name or path) on the run's rig"
+        ),
+    ] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            help="directory for compare.json and compare.png "
+            "(default RUN_DIR/compare, or RUN_DIR/compare-PLANT with --plant)",
+        ),
+    ] = None,
+) -> None:
+    """Simulate the D/A volts a run wrote from its start pose; compare with what it measured."""
+    import json
+
+    from rich.console import Console
+
+    from prctl.cli.compare_view import show_comparison
+    from prctl.config import resolve_plant, with_plant
+    from prctl.figures.canvas import save_png
+    from prctl.figures.joints import Simulated, joints_figure
+    from prctl.records.reader import load_run, record_rig
+    from prctl.replay import replay
+
+    record = load_run(run_dir)
+    model = record_rig(record)
+    label = f"{model.name} model"
+    if plant is not None:
+        model = with_plant(model, plant)
+        label = f"{model.name} + {resolve_plant(plant).stem}"
+    replayed = replay(record, model)
+    if out is None:
+        out = run_dir / ("compare" if plant is None else f"compare-{resolve_plant(plant).stem}")
+    simulated = Simulated(label, replayed.t, {"theta_rad": replayed.theta, "xoa_m": replayed.xoa})
+    png = save_png(joints_figure(record, simulated), out / "compare.png")
+    doc = {
+        "run": str(run_dir),
+        "plant": label,
+        "plant_source": model.source,
+        "dac_source": "samples.csv ao0_v, ao1_v (the D/A volts written each tick)",
+        "ticks": int(record.samples["t_s"].size),
+        **replayed.comparison.as_dict(),
+        "figure": png.name,
+    }
+    path = out / "compare.json"
+    path.write_text(json.dumps(doc, indent=2) + "\n")
+    show_comparison(replayed.comparison, label, Console())
+    typer.echo(str(path))

@@ -1,0 +1,97 @@
+"""Measured joints against simulated ones: how far the rig is from its model.
+
+Pure: both paths come in as arrays; the simulated path is resampled onto the measured
+ticks' times so a one-tick difference in how the two count their samples cannot pass
+for a model error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from prctl.config import Geometry
+from prctl.planner import Pose, tip
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class JointComparison:
+    """One joint, in SI; the overshoots are per unit of the planned stroke."""
+
+    rms_difference: float
+    max_abs_difference: float
+    planned_final: float
+    measured_final: float
+    simulated_final: float
+    measured_overshoot_pu: float | None
+    simulated_overshoot_pu: float | None
+
+    def as_dict(self, unit: str) -> dict[str, float | None]:
+        """The fields, lengths and angles suffixed with their SI `unit` (meta.json style)."""
+        return {
+            name if name.endswith("_pu") else f"{name}_{unit}": value
+            for name, value in asdict(self).items()
+        }
+
+
+def per_unit(value: float, unit: float) -> float | None:
+    """value / unit, None where the unit is zero (a joint that was not to move)."""
+    return None if unit == 0.0 else value / unit
+
+
+def overshoot_pu(final: float, planned_start: float, planned_final: float) -> float | None:
+    """How far past the planned goal a joint stopped, per unit of its stroke (+ beyond)."""
+    return per_unit(final - planned_final, planned_final - planned_start)
+
+
+def compare_joint(
+    t_measured: FloatArray,
+    measured: FloatArray,
+    t_simulated: FloatArray,
+    simulated: FloatArray,
+    *,
+    planned: FloatArray,
+    measured_final: float,
+) -> JointComparison:
+    """Differences over the measured ticks; finals from the record and the simulation's end."""
+    resampled = np.interp(t_measured, t_simulated, simulated)
+    difference = measured - resampled
+    simulated_final = float(simulated[-1])
+    start, goal = float(planned[0]), float(planned[-1])
+    return JointComparison(
+        rms_difference=float(np.sqrt(np.mean(difference**2))) if difference.size else 0.0,
+        max_abs_difference=float(np.max(np.abs(difference))) if difference.size else 0.0,
+        planned_final=goal,
+        measured_final=measured_final,
+        simulated_final=simulated_final,
+        measured_overshoot_pu=overshoot_pu(measured_final, start, goal),
+        simulated_overshoot_pu=overshoot_pu(simulated_final, start, goal),
+    )
+
+
+def error_pu(geometry: Geometry, x: float, y: float, final: Pose) -> dict[str, float | None]:
+    """The picture point's error per unit (SPEC.md §7, step 6); None for a zero target."""
+    tip_x, tip_y = tip(geometry, final.theta, final.xoa)
+    return {
+        "x": per_unit(x - (geometry.x_camera - float(tip_x)), x),
+        "y": per_unit(y - (-float(tip_y)), y),
+    }
+
+
+@dataclass(frozen=True)
+class Comparison:
+    theta: JointComparison
+    xoa: JointComparison
+    measured_error_pu: dict[str, float | None]
+    simulated_error_pu: dict[str, float | None]
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "joints": {"theta": self.theta.as_dict("rad"), "xoa": self.xoa.as_dict("m")},
+            "error_pu": {"measured": self.measured_error_pu, "simulated": self.simulated_error_pu},
+        }

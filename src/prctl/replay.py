@@ -1,0 +1,69 @@
+"""Re-simulating a recorded run: the D/A volts it wrote, played into the plant model.
+
+The volts come from samples.csv (what the loop actually wrote each tick), not from
+table.csv (what it planned to write): the written volts include any PID correction,
+the backend's clamping, the zeros of the settle phase and an abort's early stop, so the
+simulation differs from the record only by the plant and not by the controller.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from prctl.comparison import Comparison, FloatArray, compare_joint, error_pu
+from prctl.config import RigConfig
+from prctl.errors import ConfigError
+from prctl.planner import Pose
+from prctl.records.reader import RunRecord
+
+
+@dataclass(frozen=True)
+class Replay:
+    """The simulated joints, tick by tick, and how they compare with the record."""
+
+    t: FloatArray
+    theta: FloatArray
+    xoa: FloatArray
+    comparison: Comparison
+
+
+def recorded_start(record: RunRecord) -> Pose:
+    return Pose(
+        theta=float(record.value("start.theta_rad")), xoa=float(record.value("start.xoa_m"))
+    )
+
+
+def measured_final(record: RunRecord, column: str) -> float:
+    """The run's reported final joint (settled and averaged), else its last sample."""
+    reported = record.value(f"final.{column}")
+    return float(record.samples[column][-1]) if reported is None else float(reported)
+
+
+def replay(record: RunRecord, plant: RigConfig) -> Replay:
+    """Play the record's written D/A volts from its start pose into `plant`."""
+    from prctl.plant import simulate_dac
+
+    samples = record.samples
+    if not samples["t_s"].size:
+        raise ConfigError("the run has no samples to compare", source=str(record.path))
+    sim = simulate_dac(plant, recorded_start(record), samples["ao0_v"], samples["ao1_v"])
+    final = Pose(theta=float(sim.theta[-1]), xoa=float(sim.xoa[-1]))
+    x, y = float(record.value("target.x_m")), float(record.value("target.y_m"))
+    joints = {
+        name: compare_joint(
+            samples["t_s"],
+            samples[column],
+            sim.t,
+            getattr(sim, name),
+            planned=record.table[column],
+            measured_final=measured_final(record, column),
+        )
+        for name, column in (("theta", "theta_rad"), ("xoa", "xoa_m"))
+    }
+    comparison = Comparison(
+        theta=joints["theta"],
+        xoa=joints["xoa"],
+        measured_error_pu={axis: record.value(f"error_pu.{axis}") for axis in ("x", "y")},
+        simulated_error_pu=error_pu(plant.geometry, x, y, final),
+    )
+    return Replay(t=sim.t, theta=sim.theta, xoa=sim.xoa, comparison=comparison)
