@@ -96,7 +96,7 @@ def test_paths_of_tip_and_picture_point(record: RunRecord) -> None:
     assert len(_legend_texts(ax)) == 5
 
 
-def test_the_measured_picture_point_ends_under_the_camera(record: RunRecord) -> None:
+def test_the_planned_picture_point_ends_under_the_camera(record: RunRecord) -> None:
     geometry = load_rig("prototype").geometry
     (ax,) = path_figure(record, geometry).axes
     picture_x, picture_y = _xy(_line(ax, "picture point, planned"))
