@@ -1,8 +1,8 @@
 """A synthetic run directory that follows the record contract (SPEC.md §8, §9).
 
 Built from the real planned table (`prctl.moveplan.plan_table`) and made-up measurements
-(a lagging, slightly wavy follow of the plan, loop-back with noise, a few late ticks), so
-the reader and the figures are tested without the runner.
+(a lagging, slightly wavy follow of the plan, loop-back with noise, two ticks that
+overran), so the reader and the figures are tested without the runner.
 """
 
 from __future__ import annotations
@@ -21,15 +21,17 @@ from prctl.planner import Pose
 from prctl.tablefile import write_table_csv
 
 SETTLE_TICKS = 20
-#: ticks that start a whole period late (overruns) in the synthetic record
-LATE_TICKS = (50, 51)
+#: ticks still busy when the next was due (overruns) in the synthetic record
+OVERRUN_TICKS = (50, 51)
 TARGET_M = (0.0035, 0.0035)
 START = Pose(theta=0.01, xoa=0.085)
+#: per-tick work times the runner records beyond the contract's ten columns
+WORK_COLUMNS = ("read_s", "compute_s", "write_s")
 
 MakeRun = Callable[..., Path]
 
 
-def _samples(rig: RigConfig, start: Pose, x: float, y: float, out: Path) -> dict[str, Any]:
+def _columns(rig: RigConfig, start: Pose, x: float, y: float, out: Path) -> dict[str, Any]:
     table = plan_table(rig, start, x, y)
     write_table_csv(out / "table.csv", table)
     tr = table.trajectory
@@ -43,9 +45,10 @@ def _samples(rig: RigConfig, start: Pose, x: float, y: float, out: Path) -> dict
     ao0 = np.concatenate([table.theta.dac, np.zeros(SETTLE_TICKS)])
     ao1 = np.concatenate([table.xoa.dac, np.zeros(SETTLE_TICKS)])
     lateness = rng.exponential(3e-5, n)
-    lateness[list(LATE_TICKS)] = 1.2 * period
+    write = np.full(n, 1e-3)
+    write[list(OVERRUN_TICKS)] = 1.05 * period  # a stalled D/A write
     return {
-        "t_s": k * period,
+        "t_s": k * period + lateness,
         "lateness_s": lateness,
         "ai0_v": np.concatenate([[0.0], ao0[:-1]]) + rng.normal(0, 2e-3, n),
         "ai1_v": (theta - rig.theta.sensor_offset) / rig.theta.sensor_gain,
@@ -56,6 +59,9 @@ def _samples(rig: RigConfig, start: Pose, x: float, y: float, out: Path) -> dict
         "theta_rad": theta,
         "xoa_m": xoa,
         "phase": np.where(k < tr.ticks, "move", "settle"),
+        "read_s": np.full(n, 2e-3),
+        "compute_s": np.full(n, 1e-4),
+        "write_s": write,
     }
 
 
@@ -65,7 +71,7 @@ def write_samples_csv(path: Path, columns: dict[str, Any]) -> None:
         writer = csv.writer(fh)
         writer.writerow(names)
         for row in zip(*(columns[name] for name in names), strict=True):
-            writer.writerow([v if isinstance(v, str) else repr(float(v)) for v in row])
+            writer.writerow([v if isinstance(v, str) else f"{float(v):.10g}" for v in row])
 
 
 def _meta(
@@ -95,11 +101,27 @@ def _meta(
             "lateness_p50_s": float(np.percentile(lateness, 50)),
             "lateness_p99_s": float(np.percentile(lateness, 99)),
             "lateness_max_s": float(lateness.max()),
-            "overruns": len(LATE_TICKS),
+            "overruns": len(OVERRUN_TICKS),
         },
         "outputs_zeroed": True,
         "version": "0.1.0",
     }
+
+
+def _fail_at(columns: dict[str, Any], meta: dict[str, Any], tick: int) -> None:
+    """Cut the record at `tick`, whose D/A write raised (outputs NaN: nothing written)."""
+    for name, values in columns.items():
+        columns[name] = values[: tick + 1]
+    columns["ao0_v"] = columns["ao0_v"].astype(float)
+    columns["ao1_v"] = columns["ao1_v"].astype(float)
+    columns["ao0_v"][tick] = columns["ao1_v"][tick] = np.nan
+    meta.update(
+        status="failed",
+        reason=f"board fault at tick {tick}: D/A write failed",
+        final=None,
+        error_pu={"x": None, "y": None},
+    )
+    meta["timing"]["ticks"] = tick + 1
 
 
 def synthesise_run(
@@ -109,14 +131,25 @@ def synthesise_run(
     start: Pose = START,
     target: tuple[float, float] = TARGET_M,
     with_config: bool = True,
+    work_columns: bool = True,
+    fail_at: int | None = None,
     meta_changes: dict[str, Any] | None = None,
 ) -> Path:
-    """Write meta.json, samples.csv and table.csv of a plausible run into `out`."""
+    """Write meta.json, samples.csv and table.csv of a plausible run into `out`.
+
+    Without `work_columns` samples.csv has only the contract's ten columns and `phase`;
+    `fail_at` makes it a run whose D/A write failed at that tick.
+    """
     out.mkdir(parents=True, exist_ok=True)
     x, y = target
     config = load_rig(rig)
-    columns = _samples(config, start, x, y, out)
+    columns = _columns(config, start, x, y, out)
     meta = _meta(config, columns, start, x, y)
+    if not work_columns:
+        for name in WORK_COLUMNS:
+            del columns[name]
+    if fail_at is not None:
+        _fail_at(columns, meta, fail_at)
     if not with_config:
         del meta["config"]
     meta.update(meta_changes or {})

@@ -20,7 +20,7 @@ from prctl.figures.path import path_figure
 from prctl.figures.render import render_run, run_figures
 from prctl.figures.timing import timing_figure
 from prctl.records.reader import FloatArray, RunRecord, load_run
-from tests.synthrun import MakeRun
+from tests.synthrun import OVERRUN_TICKS, MakeRun
 
 
 @pytest.fixture
@@ -28,8 +28,8 @@ def record(make_run: MakeRun) -> RunRecord:
     return load_run(make_run())
 
 
-def _line(ax: Axes, label_part: str) -> Line2D:
-    matches = [line for line in ax.get_lines() if label_part in str(line.get_label())]
+def _line(ax: Axes, label_start: str) -> Line2D:
+    matches = [line for line in ax.get_lines() if str(line.get_label()).startswith(label_start)]
     assert len(matches) == 1, [line.get_label() for line in ax.get_lines()]
     return matches[0]
 
@@ -105,15 +105,20 @@ def test_the_planned_picture_point_ends_under_the_camera(record: RunRecord) -> N
 
 
 def test_timing_marks_p99_and_overruns(record: RunRecord) -> None:
-    fig = timing_figure(record)
-    over_time, histogram = fig.axes
-    late_ms = record.samples["lateness_s"] * 1e3
-    _assert_line(_line(over_time, "lateness"), record.samples["t_s"], late_ms)
+    over_time, histogram = timing_figure(record).axes
+    samples = record.samples
+    late_ms = samples["lateness_s"] * 1e3
+    _assert_line(_line(over_time, "lateness"), samples["t_s"], late_ms)
+    busy_ms = (samples["lateness_s"] + samples["read_s"] + samples["compute_s"]) * 1e3
+    busy_ms += samples["write_s"] * 1e3
+    np.testing.assert_allclose(_xy(_line(over_time, "busy"))[1], busy_ms)
     overruns = _line(over_time, "overruns")
-    late = np.flatnonzero(record.samples["lateness_s"] >= record.meta["timing"]["period_s"])
-    assert late.size == record.meta["timing"]["overruns"]
-    _assert_line(overruns, record.samples["t_s"][late], late_ms[late])
-    assert f"{late.size} reported" in str(overruns.get_label())
+    ticks = list(OVERRUN_TICKS)
+    np.testing.assert_allclose(_xy(overruns)[0], samples["t_s"][ticks])
+    np.testing.assert_allclose(_xy(overruns)[1], busy_ms[ticks])
+    assert f"{len(ticks)} seen, {record.meta['timing']['overruns']} reported" in str(
+        overruns.get_label()
+    )
     p99_ms = record.meta["timing"]["lateness_p99_s"] * 1e3
     np.testing.assert_allclose(_xy(_line(over_time, "p99"))[1], [p99_ms, p99_ms])
     np.testing.assert_allclose(_xy(_line(histogram, "p99"))[0], [p99_ms, p99_ms])
@@ -121,15 +126,36 @@ def test_timing_marks_p99_and_overruns(record: RunRecord) -> None:
     assert counts == late_ms.size
     assert "(ms)" in over_time.get_ylabel()
     assert "(ms)" in histogram.get_xlabel()
-    assert any("overruns" in text for text in _legend_texts(histogram))
+    assert "(count" in histogram.get_ylabel()
+    assert any(text.startswith("overruns") for text in _legend_texts(histogram))
 
 
-def test_timing_without_a_reported_p99_uses_the_samples(make_run: MakeRun) -> None:
-    record = load_run(make_run())
+def test_timing_with_only_the_contract_columns(make_run: MakeRun) -> None:
+    record = load_run(make_run(work_columns=False))
+    record.samples["lateness_s"][7] = record.meta["timing"]["period_s"]
+    (over_time, _) = timing_figure(record).axes
+    assert not any(str(line.get_label()).startswith("busy") for line in over_time.get_lines())
+    overruns = _line(over_time, "overruns")
+    np.testing.assert_allclose(_xy(overruns)[0], [record.samples["t_s"][7]])
+
+
+def test_timing_without_a_reported_p99_uses_the_samples(record: RunRecord) -> None:
     del record.meta["timing"]["lateness_p99_s"]
     (over_time, _) = timing_figure(record).axes
     expected = np.percentile(record.samples["lateness_s"], 99) * 1e3
     assert _xy(_line(over_time, "p99"))[1][0] == pytest.approx(expected)
+
+
+def test_a_failed_run_still_plots(make_run: MakeRun, tmp_path: Path) -> None:
+    record = load_run(make_run(fail_at=120))
+    assert np.isnan(record.samples["ao0_v"][-1])
+    assert record.samples["t_s"].size == 121
+    (ax, _) = loopback_figure(record).axes
+    _assert_line(_line(ax, "ao0_v"), record.samples["t_s"], record.samples["ao0_v"])
+    html = write_index(tmp_path, record, []).read_text()
+    assert "<td>failed</td>" in html
+    assert "board fault at tick 120" in html
+    assert "<th>final θ</th><td>–</td>" in html
 
 
 def test_figures_use_the_config_snapshot(record: RunRecord) -> None:

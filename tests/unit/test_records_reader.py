@@ -24,7 +24,8 @@ def test_reads_table_samples_and_meta(make_run: MakeRun) -> None:
     np.testing.assert_allclose(record.table["ao1_v"], planned.xoa.dac, rtol=1e-9)
     period = load_rig("prototype").control.period
     n = record.samples["t_s"].size
-    np.testing.assert_allclose(record.samples["t_s"], np.arange(n) * period)
+    started = np.arange(n) * period + record.samples["lateness_s"]
+    np.testing.assert_allclose(record.samples["t_s"], started, atol=1e-12)
     assert record.samples["ao0_v"][: planned.trajectory.ticks] == pytest.approx(planned.theta.dac)
     assert record.value("target.x_m") == TARGET_M[0]
     assert record.value("timing.nonexistent") is None

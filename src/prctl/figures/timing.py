@@ -1,7 +1,10 @@
 """The loop's lateness: over time, and its histogram, with p99 and the overruns marked.
 
-A tick counts as an overrun on the figure when it started a whole period or more late
-(it missed its slot); the count the run itself reported is in the legend beside it.
+A tick overran when its work ended a period or more after it was due (the runner's
+definition: the next deadline had passed). The record gives each tick's lateness and,
+where the runner writes them, its read, compute and write times; their sum is the tick's
+busy time, a lower bound on when it ended, so the figure may see fewer overruns than the
+loop counted (the count the run reported is in the legend beside it).
 """
 
 from __future__ import annotations
@@ -16,11 +19,22 @@ from prctl.records.reader import FloatArray, RunRecord
 
 MS_PER_S = 1e3
 HISTOGRAM_BINS = 50
+#: samples.csv columns (beyond the contract's ten) timing a tick's work
+WORK_COLUMNS = ("read_s", "compute_s", "write_s")
 
 
-def overrun_ticks(lateness: FloatArray, period: float) -> NDArray[np.intp]:
-    """Indices of the ticks that started at least one period late."""
-    return np.flatnonzero(lateness >= period)
+def busy_time(samples: dict[str, FloatArray]) -> FloatArray:
+    """Per tick: its lateness plus whatever of its work the record times (s)."""
+    busy = samples["lateness_s"].copy()
+    for column in WORK_COLUMNS:
+        if column in samples:
+            busy += np.nan_to_num(samples[column])
+    return busy
+
+
+def overrun_ticks(samples: dict[str, FloatArray], period: float) -> NDArray[np.intp]:
+    """Indices of the ticks that were still busy when the next one was due."""
+    return np.flatnonzero(busy_time(samples) >= period)
 
 
 def lateness_p99(record: RunRecord) -> float | None:
@@ -29,24 +43,27 @@ def lateness_p99(record: RunRecord) -> float | None:
     if reported is not None:
         return float(reported)
     lateness = record.samples["lateness_s"]
-    return float(np.percentile(lateness, 99)) if lateness.size else None
+    finite = lateness[np.isfinite(lateness)]
+    return float(np.percentile(finite, 99)) if finite.size else None
 
 
 def timing_figure(record: RunRecord) -> Figure:
     fig, (over_time, histogram) = new_figure("Loop timing", rows=2)
     t = record.samples["t_s"]
-    lateness = record.samples["lateness_s"]
-    late_ms = lateness * MS_PER_S
+    late_ms = record.samples["lateness_s"] * MS_PER_S
     period = float(record.value("timing.period_s"))
-    missed = overrun_ticks(lateness, period)
-    overrun_label = f"overruns (≥ 1 period late): {missed.size} seen"
+    missed = overrun_ticks(record.samples, period)
+    overrun_label = f"overruns (busy ≥ 1 period): {missed.size} seen"
     reported = record.value("timing.overruns")
     if reported is not None:
         overrun_label += f", {reported} reported"
 
+    busy_ms = busy_time(record.samples) * MS_PER_S
     over_time.plot(t, late_ms, "b-", lw=0.8, label="lateness")
-    over_time.plot(t[missed], late_ms[missed], "rx", ms=8, label=overrun_label)
-    histogram.hist(late_ms, bins=HISTOGRAM_BINS, color="tab:blue", label="ticks")
+    if any(column in record.samples for column in WORK_COLUMNS):
+        over_time.plot(t, busy_ms, "c-", lw=0.6, label="busy: lateness + read, compute, write")
+    over_time.plot(t[missed], busy_ms[missed], "rx", ms=8, label=overrun_label)
+    histogram.hist(late_ms[np.isfinite(late_ms)], bins=HISTOGRAM_BINS, label="ticks")
     histogram.plot([], [], "rx", label=overrun_label)
     p99 = lateness_p99(record)
     if p99 is not None:
@@ -55,7 +72,7 @@ def timing_figure(record: RunRecord) -> Figure:
         histogram.axvline(p99 * MS_PER_S, color="tab:orange", ls="--", label=label)
     over_time.set_title(f"lateness per tick (period {period * MS_PER_S:.3g} ms)")
     over_time.set_xlabel(TIME_LABEL)
-    over_time.set_ylabel("lateness (ms)")
+    over_time.set_ylabel("time past the deadline (ms)")
     histogram.set_title("lateness histogram")
     histogram.set_xlabel("lateness (ms)")
     histogram.set_yscale("log")
