@@ -58,9 +58,13 @@ def compare_joint(
     planned: FloatArray,
     measured_final: float,
 ) -> JointComparison:
-    """Differences over the measured ticks; finals from the record and the simulation's end."""
-    resampled = np.interp(t_measured, t_simulated, simulated)
-    difference = measured - resampled
+    """Differences over the measured ticks; finals from the record and the simulation's end.
+
+    Ticks whose reading failed (NaN in the record) are left out of the differences.
+    """
+    read = np.isfinite(measured) & np.isfinite(t_measured)
+    resampled = np.interp(t_measured[read], t_simulated, simulated)
+    difference = measured[read] - resampled
     simulated_final = float(simulated[-1])
     start, goal = float(planned[0]), float(planned[-1])
     return JointComparison(

@@ -3,12 +3,16 @@
 The volts come from samples.csv (what the loop actually wrote each tick), not from
 table.csv (what it planned to write): the written volts include any PID correction,
 the backend's clamping, the zeros of the settle phase and an abort's early stop, so the
-simulation differs from the record only by the plant and not by the controller.
+simulation differs from the record only by the plant and not by the controller. A tick
+whose write did not return (NaN volts) ends the replay there: after it the outputs were
+zeroed, and the record no longer says when.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import numpy as np
 
 from prctl.comparison import Comparison, FloatArray, compare_joint, error_pu
 from prctl.config import RigConfig
@@ -24,6 +28,8 @@ class Replay:
     t: FloatArray
     theta: FloatArray
     xoa: FloatArray
+    #: ticks whose D/A volts were replayed
+    ticks_played: int
     comparison: Comparison
 
 
@@ -33,10 +39,19 @@ def recorded_start(record: RunRecord) -> Pose:
     )
 
 
+def written_ticks(ao0: FloatArray, ao1: FloatArray) -> int:
+    """How many ticks from the first wrote both D/A outputs."""
+    unwritten = np.flatnonzero(~(np.isfinite(ao0) & np.isfinite(ao1)))
+    return int(unwritten[0]) if unwritten.size else int(ao0.size)
+
+
 def measured_final(record: RunRecord, column: str) -> float:
-    """The run's reported final joint (settled and averaged), else its last sample."""
+    """The run's reported final joint (settled and averaged), else its last reading."""
     reported = record.value(f"final.{column}")
-    return float(record.samples[column][-1]) if reported is None else float(reported)
+    if reported is not None:
+        return float(reported)
+    readings = record.samples[column]
+    return float(readings[np.isfinite(readings)][-1])
 
 
 def replay(record: RunRecord, plant: RigConfig) -> Replay:
@@ -44,10 +59,12 @@ def replay(record: RunRecord, plant: RigConfig) -> Replay:
     from prctl.plant import simulate_dac
 
     samples = record.samples
-    if not samples["t_s"].size:
-        raise ConfigError("the run has no samples to compare", source=str(record.path))
-    sim = simulate_dac(plant, recorded_start(record), samples["ao0_v"], samples["ao1_v"])
-    final = Pose(theta=float(sim.theta[-1]), xoa=float(sim.xoa[-1]))
+    played = written_ticks(samples["ao0_v"], samples["ao1_v"])
+    if played == 0:
+        raise ConfigError("the run wrote no D/A volts to replay", source=str(record.path))
+    sim = simulate_dac(
+        plant, recorded_start(record), samples["ao0_v"][:played], samples["ao1_v"][:played]
+    )
     x, y = float(record.value("target.x_m")), float(record.value("target.y_m"))
     joints = {
         name: compare_joint(
@@ -64,6 +81,6 @@ def replay(record: RunRecord, plant: RigConfig) -> Replay:
         theta=joints["theta"],
         xoa=joints["xoa"],
         measured_error_pu={axis: record.value(f"error_pu.{axis}") for axis in ("x", "y")},
-        simulated_error_pu=error_pu(plant.geometry, x, y, final),
+        simulated_error_pu=error_pu(plant.geometry, x, y, sim.final),
     )
-    return Replay(t=sim.t, theta=sim.theta, xoa=sim.xoa, comparison=comparison)
+    return Replay(t=sim.t, theta=sim.theta, xoa=sim.xoa, ticks_played=played, comparison=comparison)

@@ -11,7 +11,7 @@ from prctl.moveplan import plan_table
 from prctl.planner import Pose
 from tests.synthrun import START, TARGET_M
 
-T = np.arange(101) * 0.01
+T = np.arange(101, dtype=np.float64) * 0.01
 PLANNED = np.linspace(0.0, 0.5, T.size)
 
 
@@ -24,7 +24,7 @@ def test_a_constant_offset_is_its_own_rms_and_max() -> None:
 
 
 def test_the_simulation_is_resampled_onto_the_measured_ticks() -> None:
-    fine_t = np.arange(1001) * 0.001
+    fine_t = np.arange(1001, dtype=np.float64) * 0.001
     fine = np.linspace(0.0, 0.5, fine_t.size)  # the same straight line, ten times denser
     result = compare_joint(T, PLANNED, fine_t, fine, planned=PLANNED, measured_final=0.5)
     assert result.rms_difference == pytest.approx(0.0, abs=1e-12)

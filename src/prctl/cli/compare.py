@@ -55,7 +55,8 @@ def compare(
         "plant": label,
         "plant_source": model.source,
         "dac_source": "samples.csv ao0_v, ao1_v (the D/A volts written each tick)",
-        "ticks": int(record.samples["t_s"].size),
+        "ticks_recorded": int(record.samples["t_s"].size),
+        "ticks_replayed": replayed.ticks_played,
         **replayed.comparison.as_dict(),
         "figure": png.name,
     }
