@@ -104,7 +104,8 @@ def _meta(
             "overruns": len(OVERRUN_TICKS),
         },
         "outputs_zeroed": True,
-        "version": "0.1.0",
+        "software": {"prctl": "0.1.0"},
+        "operator": "bench 3",
     }
 
 

@@ -147,7 +147,8 @@ def test_timing_without_a_reported_p99_uses_the_samples(record: RunRecord) -> No
 
 
 def test_a_failed_run_still_plots(make_run: MakeRun, tmp_path: Path) -> None:
-    record = load_run(make_run(fail_at=120))
+    problems = ["writing samples.csv: No space left on device", "final write retried"]
+    record = load_run(make_run(fail_at=120, meta_changes={"problems": problems}))
     assert np.isnan(record.samples["ao0_v"][-1])
     assert record.samples["t_s"].size == 121
     (ax, _) = loopback_figure(record).axes
@@ -156,6 +157,7 @@ def test_a_failed_run_still_plots(make_run: MakeRun, tmp_path: Path) -> None:
     assert "<td>failed</td>" in html
     assert "board fault at tick 120" in html
     assert "<th>final θ</th><td>–</td>" in html
+    assert "No space left on device; final write retried" in html
 
 
 def test_figures_use_the_config_snapshot(record: RunRecord) -> None:
@@ -188,7 +190,8 @@ def test_index_references_every_png_and_the_summary(record: RunRecord) -> None:
         f"<td>{meta['timing']['ticks']}</td>",
         f"{meta['timing']['lateness_p99_s']:.6g} s",
         f"<td>{meta['timing']['overruns']}</td>",
-        "0.1.0",  # version: other scalar keys are shown too
+        "0.1.0",  # software.prctl
+        "<th>operator</th><td>bench 3</td>",  # other scalar keys are shown too
     ):
         assert value in html, value
     assert not re.search(r"(src|href)=\"(https?:|//|/)", html)

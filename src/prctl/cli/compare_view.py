@@ -8,39 +8,48 @@ from rich.table import Table
 from prctl.comparison import Comparison, JointComparison
 from prctl.figures.summary import format_value
 
+JOINT_ROWS = (
+    "RMS difference, measured − simulated",
+    "max |difference|",
+    "planned final",
+    "measured final",
+    "simulated final",
+    "measured overshoot (of the stroke)",
+    "simulated overshoot (of the stroke)",
+)
+
 
 def _percent(value: float | None) -> str:
     return "–" if value is None else f"{value:+.2%}"
 
 
-def _joint_rows(table: Table, name: str, unit: str, joint: JointComparison) -> None:
-    table.add_row(name, "RMS difference", format_value(joint.rms_difference, unit), "")
-    table.add_row("", "max |difference|", format_value(joint.max_abs_difference, unit), "")
-    table.add_row(
-        "",
-        "final (planned " + format_value(joint.planned_final, unit) + ")",
+def _joint_cells(joint: JointComparison, unit: str) -> list[str]:
+    """One joint's column, in the order of JOINT_ROWS."""
+    return [
+        format_value(joint.rms_difference, unit),
+        format_value(joint.max_abs_difference, unit),
+        format_value(joint.planned_final, unit),
         format_value(joint.measured_final, unit),
         format_value(joint.simulated_final, unit),
-    )
-    table.add_row(
-        "",
-        "overshoot (per unit of stroke)",
         _percent(joint.measured_overshoot_pu),
         _percent(joint.simulated_overshoot_pu),
-    )
+    ]
 
 
 def show_comparison(comparison: Comparison, plant_label: str, console: Console) -> None:
-    table = Table(title=f"measured vs simulated ({plant_label})")
-    for column in ("joint", "", "measured", "simulated"):
-        table.add_column(column)
-    _joint_rows(table, "θ", "rad", comparison.theta)
-    _joint_rows(table, "xoa", "m", comparison.xoa)
-    for axis in ("x", "y"):
-        table.add_row(
-            "picture",
-            f"error {axis} (per unit)",
-            _percent(comparison.measured_error_pu[axis]),
-            _percent(comparison.simulated_error_pu[axis]),
-        )
-    console.print(table)
+    joints = Table(title=f"measured vs simulated ({plant_label})")
+    for column in ("", "θ", "xoa"):
+        joints.add_column(column)
+    theta, xoa = _joint_cells(comparison.theta, "rad"), _joint_cells(comparison.xoa, "m")
+    for row in zip(JOINT_ROWS, theta, xoa, strict=True):
+        joints.add_row(*row)
+    picture = Table(title="picture point error (per unit)")
+    for column in ("", "x", "y"):
+        picture.add_column(column)
+    for label, errors in (
+        ("measured", comparison.measured_error_pu),
+        ("simulated", comparison.simulated_error_pu),
+    ):
+        picture.add_row(label, _percent(errors["x"]), _percent(errors["y"]))
+    console.print(joints)
+    console.print(picture)
