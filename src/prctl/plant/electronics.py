@@ -1,0 +1,33 @@
+"""The analog path around the plant: D/A and A/D converters and the power amplifier.
+
+Converters follow the MCC convention for bipolar ranges: `2**bits` codes of
+(high - low) / 2**bits volts from `low`, so 0 V is a code and `high` is one LSB short.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class Converter:
+    """A D/A or A/D converter: clamps to its range and rounds to its resolution."""
+
+    low: float
+    high: float
+    bits: int
+
+    @property
+    def lsb(self) -> float:
+        return (self.high - self.low) / 2**self.bits
+
+    def convert(self, volts: float) -> float:
+        """The volts the converter actually produces (D/A) or reports (A/D)."""
+        code = round((volts - self.low) / self.lsb)
+        code = min(max(code, 0), 2**self.bits - 1)
+        return self.low + code * self.lsb
+
+
+def amplifier(dac_volts: float, gain: float, supply: float) -> float:
+    """The motor terminal voltage: the D/A output times the gain, clipped at the supply."""
+    return min(max(gain * dac_volts, -supply), supply)
