@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from prctl.config import RigConfig
+
 
 @dataclass(frozen=True, slots=True)
 class Converter:
@@ -19,15 +21,24 @@ class Converter:
 
     @property
     def lsb(self) -> float:
-        return (self.high - self.low) / 2**self.bits
+        return (self.high - self.low) / (1 << self.bits)
 
     def convert(self, volts: float) -> float:
         """The volts the converter actually produces (D/A) or reports (A/D)."""
         code = round((volts - self.low) / self.lsb)
-        code = min(max(code, 0), 2**self.bits - 1)
+        code = min(max(code, 0), (1 << self.bits) - 1)
         return self.low + code * self.lsb
 
 
 def amplifier(dac_volts: float, gain: float, supply: float) -> float:
     """The motor terminal voltage: the D/A output times the gain, clipped at the supply."""
     return min(max(gain * dac_volts, -supply), supply)
+
+
+def motor_volts(rig: RigConfig, dac_out: tuple[float, float]) -> tuple[float, float]:
+    """Both motors' terminal volts for the D/A outputs (theta, xoa), through the amplifier."""
+    gain = rig.daq.amp_gain
+    return (
+        amplifier(dac_out[0], gain, rig.theta.motor.supply),
+        amplifier(dac_out[1], gain, rig.xoa.motor.supply),
+    )

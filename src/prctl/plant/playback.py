@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from prctl.config import RigConfig
 from prctl.planner import Pose
 from prctl.plant.coupled import DEFAULT_STEP, Plant
-from prctl.plant.electronics import Converter, amplifier
+from prctl.plant.electronics import Converter, motor_volts
 
 FloatArray = NDArray[np.float64]
 
@@ -32,8 +32,8 @@ class SimRun:
 def simulate_dac(
     rig: RigConfig,
     start: Pose,
-    dac_theta: Sequence[float],
-    dac_xoa: Sequence[float],
+    dac_theta: Sequence[float] | FloatArray,
+    dac_xoa: Sequence[float] | FloatArray,
     *,
     settle_ticks: int = 0,
     step: float = DEFAULT_STEP,
@@ -46,21 +46,16 @@ def simulate_dac(
     """
     if len(dac_theta) != len(dac_xoa):
         raise ValueError(f"dac_theta has {len(dac_theta)} values but dac_xoa {len(dac_xoa)}")
+    commands = [(float(a), float(b)) for a, b in zip(dac_theta, dac_xoa, strict=True)]
     plant = Plant(rig, start, step=step)
     dac = Converter(*rig.daq.ao_range, rig.daq.ao_bits)
-    gain = rig.daq.amp_gain
-    supply_theta, supply_xoa = rig.theta.motor.supply, rig.xoa.motor.supply
     period = rig.control.period
-    ticks = len(dac_theta) + settle_ticks
+    commands += [(0.0, 0.0)] * settle_ticks
+    ticks = len(commands)
     theta = np.empty(ticks + 1)
     xoa = np.empty(ticks + 1)
-    for k in range(ticks):
+    for k, (d_theta, d_xoa) in enumerate(commands):
         theta[k], xoa[k] = plant.theta, plant.xoa
-        d_theta, d_xoa = (dac_theta[k], dac_xoa[k]) if k < len(dac_theta) else (0.0, 0.0)
-        plant.advance(
-            amplifier(dac.convert(d_theta), gain, supply_theta),
-            amplifier(dac.convert(d_xoa), gain, supply_xoa),
-            period,
-        )
+        plant.advance(*motor_volts(rig, (dac.convert(d_theta), dac.convert(d_xoa))), period)
     theta[ticks], xoa[ticks] = plant.theta, plant.xoa
-    return SimRun(t=np.arange(ticks + 1) * period, theta=theta, xoa=xoa)
+    return SimRun(t=np.arange(ticks + 1, dtype=np.float64) * period, theta=theta, xoa=xoa)

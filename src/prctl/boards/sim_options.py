@@ -1,0 +1,116 @@
+"""The simulated board's URL options (SPEC.md §9), checked before anything opens."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal, cast, get_args
+
+from prctl.boards.registry import BoardUrl
+from prctl.config import RigConfig, with_plant
+from prctl.errors import BoardUrlError, ConfigError
+from prctl.planner import Pose
+from prctl.units import cli_quantity
+
+FaultKind = Literal["ai-error", "ao-error", "stuck-pot", "runaway", "stall"]
+FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
+
+FORM = (
+    "sim://[?seed=INT][&noise=VOLTS][&plant=NAME|PATH.toml][&theta=ANGLE][&xoa=LENGTH]"
+    f"[&fault={'|'.join(FAULT_KINDS)}[&at=SECONDS]] (bare noise in V, theta in rad, "
+    "xoa (the carriage's joint coordinate, home by default) in inches, at in seconds "
+    "after the board opens, default 0)"
+)
+OPTIONS = frozenset({"seed", "noise", "plant", "theta", "xoa", "fault", "at"})
+
+
+@dataclass(frozen=True)
+class Fault:
+    kind: FaultKind
+    at: float  # s after the board opened
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    seed: int
+    noise: float  # V, standard deviation on each potentiometer reading
+    plant: RigConfig  # the rig as the plant is (the rig itself unless overlaid)
+    start: Pose
+    fault: Fault | None
+
+
+def parse_sim_options(url: BoardUrl, rig: RigConfig) -> SimOptions:
+    """The options of a `sim://` URL; anything wrong is one `BoardUrlError` line."""
+    if url.path:
+        raise _error(url, f"sim:// takes no path, got {url.path!r}")
+    opts = url.options
+    for key, text in opts.items():
+        if not text:
+            raise _error(url, f"option {key!r} has no value")
+    seed = _seed(url, opts.get("seed", "0"))
+    noise = _quantity(url, "noise", opts.get("noise", "0"), "V", "V")
+    if noise < 0:
+        raise _error(url, f"noise must be at least 0 V, got {opts['noise']!r}")
+    plant = rig
+    if "plant" in opts:
+        try:
+            plant = with_plant(rig, opts["plant"])
+        except ConfigError as exc:
+            raise _error(url, f"plant: {exc}") from None
+    start = Pose(
+        theta=_quantity(url, "theta", opts["theta"], "rad", "rad") if "theta" in opts else 0.0,
+        xoa=(
+            _quantity(url, "xoa", opts["xoa"], "in", "m")
+            if "xoa" in opts
+            else rig.geometry.xoa_home
+        ),
+    )
+    for name, value, (low, high), unit in (
+        ("theta", start.theta, rig.theta.travel, "rad"),
+        ("xoa", start.xoa, rig.xoa.travel, "m"),
+    ):
+        if not low <= value <= high:
+            raise _error(
+                url,
+                f"start {name} = {value:.6g} {unit} is outside the travel limits "
+                f"[{low:.6g}, {high:.6g}] {unit}",
+            )
+    return SimOptions(seed=seed, noise=noise, plant=plant, start=start, fault=_fault(url, opts))
+
+
+def _fault(url: BoardUrl, opts: dict[str, str]) -> Fault | None:
+    if "fault" not in opts:
+        if "at" in opts:
+            raise _error(url, "option 'at' needs a fault")
+        return None
+    kind = opts["fault"]
+    if kind not in FAULT_KINDS:
+        raise _error(url, f"unknown fault {kind!r}")
+    at = _quantity(url, "at", opts.get("at", "0"), "s", "s")
+    if at < 0:
+        raise _error(url, f"at must be at least 0 s, got {opts['at']!r}")
+    return Fault(kind=cast(FaultKind, kind), at=at)
+
+
+def _seed(url: BoardUrl, text: str) -> int:
+    try:
+        seed = int(text)
+    except ValueError:
+        raise _error(url, f"seed must be a whole number, got {text!r}") from None
+    if seed < 0:
+        raise _error(url, f"seed must be at least 0, got {text!r}")
+    return seed
+
+
+def _quantity(url: BoardUrl, key: str, text: str, bare_unit: str, si_unit: str) -> float:
+    try:
+        value = cli_quantity(text, bare_unit=bare_unit, si_unit=si_unit, option=key)
+    except ConfigError as exc:
+        raise _error(url, str(exc)) from None
+    if not math.isfinite(value):
+        raise _error(url, f"{key} must be a finite number, got {text!r}")
+    return value
+
+
+def _error(url: BoardUrl, message: str) -> BoardUrlError:
+    return BoardUrlError(f"board URL {url.text!r}: {message}; expected {FORM}")
