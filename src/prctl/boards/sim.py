@@ -19,6 +19,7 @@ every run; studies and rehearsals add noise with `noise=`.
 
 from __future__ import annotations
 
+import math
 import random
 
 from prctl.boards.base import BoardBase, BoardInfo, Inputs
@@ -91,15 +92,14 @@ class SimBoard(BoardBase):
 
     def write_outputs(self, ao0_v: float, ao1_v: float) -> None:
         self._call("ao-error", "the D/A write failed")
-        self._set_outputs(ao0_v, ao1_v)
+        if not (math.isfinite(ao0_v) and math.isfinite(ao1_v)):
+            raise BoardError(f"D/A values must be finite volts, got ({ao0_v!r}, {ao1_v!r})")
+        self._ao = (self._dac.convert(ao0_v), self._dac.convert(ao1_v))
+        self._motor_volts = motor_volts(self._options.plant, self._ao)
 
     def zero(self) -> None:
-        """0 V on both D/A outputs; a failed D/A (`ao-error`) fails this too."""
-        self._check_open()
-        self._follow_clock()
-        if self._due("ao-error"):
-            raise BoardError(self._fault_message("the D/A write of 0 V failed"))
-        self._set_outputs(0.0, 0.0)
+        """0 V on both D/A outputs: a D/A write like any other (`ao-error` fails it too)."""
+        self.write_outputs(0.0, 0.0)
 
     def close(self) -> None:
         if not self._closed:
@@ -117,10 +117,6 @@ class SimBoard(BoardBase):
         self._follow_clock()
         if self._due(failing):
             raise BoardError(self._fault_message(what))
-
-    def _set_outputs(self, ao0_v: float, ao1_v: float) -> None:
-        self._ao = (self._dac.convert(ao0_v), self._dac.convert(ao1_v))
-        self._motor_volts = motor_volts(self._options.plant, self._ao)
 
     def _follow_clock(self) -> None:
         now = self._clock.now()
