@@ -26,7 +26,7 @@ from prctl.config import RigConfig, load_rig
 from prctl.inverse_model import CommandTable
 from prctl.moveplan import home_pose, plan_table
 from prctl.plant import simulate_dac
-from prctl.plant.dynamics import Modes, State, drives, make_rates, make_release
+from prctl.plant.dynamics import Drives, Modes, State, make_dynamics
 from prctl.plant.electronics import Converter, motor_volts
 
 INCH = 0.0254
@@ -35,7 +35,7 @@ MAX_STEP = 0.6e-3
 
 def solve_ivp_playback(rig: RigConfig, table: CommandTable) -> tuple[float, float]:
     """The table through solve_ivp, one call per control period; the final joints."""
-    theta, xoa, coupling = drives(rig)
+    drives = Drives.of(rig)
     dac = Converter(*rig.daq.ao_range, rig.daq.ao_bits)
     start = home_pose(rig)
     state: State = (start.theta, start.xoa, 0.0, 0.0, 0.0, 0.0)
@@ -43,14 +43,14 @@ def solve_ivp_playback(rig: RigConfig, table: CommandTable) -> tuple[float, floa
     period = rig.control.period
     for d_theta, d_xoa in zip(table.theta.dac, table.xoa.dac, strict=True):
         volts = motor_volts(rig, (dac.convert(float(d_theta)), dac.convert(float(d_xoa))))
-        rates = make_rates(theta, xoa, coupling, volts, (0.0, 0.0))
-        modes = make_release(rates, theta, xoa, coupling, volts, (0.0, 0.0))(state, modes)
+        rates, release = make_dynamics(drives, volts, (0.0, 0.0))
+        modes = release(state, modes)
         d1, d2 = modes
 
         def fun(_t: float, y: NDArray[np.float64], rates: Callable[..., tuple[float, ...]] = rates,
                 d1: float = d1, d2: float = d2) -> list[float]:  # fmt: skip
             dw1, dw2, di1, di2 = rates(y[0], y[2], y[3], y[4], y[5], d1, d2)
-            return [y[2] / theta.gearing, y[3] / xoa.gearing, dw1, dw2, di1, di2]
+            return [y[2] / drives.theta.gearing, y[3] / drives.xoa.gearing, dw1, dw2, di1, di2]
 
         y = solve_ivp(fun, (0.0, period), state, method="RK23", max_step=MAX_STEP).y[:, -1]
         w1, w2 = (0.0 if d * w <= 0.0 else w for d, w in zip(modes, y[2:4], strict=True))

@@ -9,7 +9,7 @@ import pytest
 
 from prctl.config import Motor, load_rig
 from prctl.links import link_loads
-from prctl.plant.dynamics import drives, make_rates
+from prctl.plant.dynamics import Drives, make_rates
 from prctl.plant.electronics import Converter, amplifier
 
 
@@ -25,9 +25,8 @@ def test_both_axes_sliding_satisfy_each_motors_equation_with_the_link_loads(
     theta: float, w_theta: float, w_xoa: float
 ) -> None:
     rig = load_rig("prototype")
-    drive_theta, drive_xoa, coupling = drives(rig)
     volts = (3.0, -2.5)
-    rates = make_rates(drive_theta, drive_xoa, coupling, volts, (0.0, 0.0))
+    rates = make_rates(Drives.of(rig), volts, (0.0, 0.0))
     dw_theta, dw_xoa, _, _ = rates(
         theta, w_theta, w_xoa, 0.0, 0.0, math.copysign(1, w_theta), math.copysign(1, w_xoa)
     )
@@ -52,10 +51,9 @@ def test_both_axes_sliding_satisfy_each_motors_equation_with_the_link_loads(
 
 def test_the_inductive_current_follows_its_electrical_equation() -> None:
     rig = load_rig("model")
-    drive_theta, drive_xoa, coupling = drives(rig)
     m = rig.theta.motor
     assert m.L is not None
-    rates = make_rates(drive_theta, drive_xoa, coupling, (6.0, 0.0), (0.0, 0.0))
+    rates = make_rates(Drives.of(rig), (6.0, 0.0), (0.0, 0.0))
     _, _, di_theta, di_xoa = rates(0.2, 10.0, 0.0, 0.3, 0.0, 1.0, 0.0)
     assert di_theta == pytest.approx((6.0 - m.R * 0.3 - m.Kb * 10.0) / m.L)
     assert di_xoa == 0.0

@@ -143,14 +143,17 @@ def test_a_reversed_voltage_stops_the_shaft_then_drives_it_back() -> None:
     assert speeds[-1] == pytest.approx(expected, rel=1e-3)
 
 
-def test_an_external_load_resists_positive_motion() -> None:
+@pytest.mark.parametrize(("share_of_stiction", "moves"), [(2.0, True), (0.99, False)])
+def test_an_external_load_beyond_the_stiction_drives_the_joint_backwards(
+    share_of_stiction: float, moves: bool
+) -> None:
     rig = load_rig("prototype")
     m = rig.theta.motor
     plant = Plant(rig, home_pose(rig))
-    # a joint load that alone exceeds the stiction drives the joint backwards
-    plant.load_theta = 2.0 * m.Ts * m.gear_ratio
-    run(plant, 0.0, 0.2)
-    assert plant.theta < 0.0 and plant.w_theta < 0.0
+    plant.load_theta = share_of_stiction * m.Ts * m.gear_ratio  # N m at the joint
+    run(plant, 0.0, 0.5)
+    assert (plant.theta < 0.0 and plant.w_theta < 0.0) is moves
+    assert (plant.theta == 0.0 and plant.stuck_theta) is not moves
 
 
 def test_steps_fit_the_control_period_exactly() -> None:
@@ -161,15 +164,6 @@ def test_steps_fit_the_control_period_exactly() -> None:
     assert Plant(rig, home_pose(rig), step=0.0003).steps_per_period == 34
     with pytest.raises(ValueError, match="whole number"):
         plant.advance(1.0, 1.0, 0.0015)
-
-
-def test_a_joint_load_within_the_stiction_is_held() -> None:
-    rig = load_rig("prototype")
-    m = rig.theta.motor
-    plant = Plant(rig, home_pose(rig))
-    plant.load_theta = 0.99 * m.Ts * m.gear_ratio
-    run(plant, 0.0, 1.0)
-    assert plant.theta == 0.0 and plant.stuck_theta
 
 
 def test_an_electrical_time_constant_too_short_for_the_step_is_refused() -> None:

@@ -7,7 +7,7 @@ import math
 from prctl.config import RigConfig
 from prctl.errors import ConfigError
 from prctl.planner import Pose
-from prctl.plant.dynamics import Modes, State, drives, make_rates, make_release
+from prctl.plant.dynamics import Drives, Modes, State, make_dynamics
 from prctl.plant.stepper import integrate
 
 DEFAULT_STEP = 0.0006  # s, the thesis's fixed rk23 step
@@ -25,8 +25,10 @@ class Plant:
     """
 
     def __init__(self, rig: RigConfig, start: Pose, *, step: float = DEFAULT_STEP) -> None:
-        self._theta, self._xoa, self._coupling = drives(rig)
+        self._drives = Drives.of(rig)
         mt, mx = rig.theta.motor, rig.xoa.motor
+        # with both held and no winding currents to evolve, nothing changes
+        self._algebraic = mt.L is None and mx.L is None
         self.steps_per_period = math.ceil(rig.control.period / step - 1e-9)
         self.step = rig.control.period / self.steps_per_period
         for axis, motor in (("theta", mt), ("xoa", mx)):
@@ -64,11 +66,11 @@ class Plant:
 
     @property
     def i_theta(self) -> float:
-        return self._theta.current(self._volts[0], self._state[2], self._state[4])
+        return self._drives.theta.current(self._volts[0], self._state[2], self._state[4])
 
     @property
     def i_xoa(self) -> float:
-        return self._xoa.current(self._volts[1], self._state[3], self._state[5])
+        return self._drives.xoa.current(self._volts[1], self._state[3], self._state[5])
 
     @property
     def at_rest(self) -> bool:
@@ -96,17 +98,15 @@ class Plant:
             )
         self._volts = (float(v_theta), float(v_xoa))
         loads = (self.load_theta, self.load_xoa)
-        drives = (self._theta, self._xoa, self._coupling, self._volts, loads)
-        rates = make_rates(*drives)
+        rates, release = make_dynamics(self._drives, self._volts, loads)
         self._state, self._modes = integrate(
             rates,
-            make_release(rates, *drives),
-            (self._theta.gearing, self._xoa.gearing),
+            release,
+            (self._drives.theta.gearing, self._drives.xoa.gearing),
             self.step,
             n,
             self._state,
             self._modes,
             sticky=self._sticky,
-            # with both held and no winding currents to evolve, nothing changes
-            still_when_stuck=self._theta.motor.L is None and self._xoa.motor.L is None,
+            still_when_stuck=self._algebraic,
         )

@@ -52,33 +52,36 @@ class Drive:
         return i if motor.L is not None else (volts - motor.Kb * w) / motor.R
 
 
-def drives(rig: RigConfig) -> tuple[Drive, Drive, float]:
-    """The rig's two drives and its linkage's coupling C (kg m)."""
-    radius = rig.xoa.motor.radius
-    assert radius is not None  # guaranteed by XoaAxis validation
-    links = Linkage.of(rig.geometry)
-    mt, mx = rig.theta.motor, rig.xoa.motor
-    g_theta, g_xoa = mt.gear_ratio, mx.gear_ratio / radius
-    return (
-        Drive(mt, g_theta, mt.J * g_theta**2 + links.inertia),
-        Drive(mx, g_xoa, mx.J * g_xoa**2 + links.mass),
-        links.coupling,
-    )
+@dataclass(frozen=True, slots=True)
+class Drives:
+    """The rig's two drives and the linkage's coupling C (kg m) between them."""
+
+    theta: Drive
+    xoa: Drive
+    coupling: float
+
+    @classmethod
+    def of(cls, rig: RigConfig) -> Drives:
+        radius = rig.xoa.motor.radius
+        assert radius is not None  # guaranteed by XoaAxis validation
+        links = Linkage.of(rig.geometry)
+        mt, mx = rig.theta.motor, rig.xoa.motor
+        g_theta, g_xoa = mt.gear_ratio, mx.gear_ratio / radius
+        return cls(
+            theta=Drive(mt, g_theta, mt.J * g_theta**2 + links.inertia),
+            xoa=Drive(mx, g_xoa, mx.J * g_xoa**2 + links.mass),
+            coupling=links.coupling,
+        )
 
 
-def make_rates(
-    theta: Drive,
-    xoa: Drive,
-    coupling: float,
-    volts: tuple[float, float],
-    loads: tuple[float, float],
-) -> Rates:
+def make_rates(drives: Drives, volts: tuple[float, float], loads: tuple[float, float]) -> Rates:
     """The right-hand side with the terminal voltages and external loads held.
 
     Solved at the motor shafts: with J' the joint inertia reflected to the shaft
     (inertia / gearing²) and k = C sin(theta) / (g_theta g_xoa), the coupled rows are
     J'_theta dw_theta - k dw_xoa = T_theta and -k dw_theta + J'_xoa dw_xoa = T_xoa.
     """
+    theta, xoa, coupling = drives.theta, drives.xoa, drives.coupling
     mt, mx = theta.motor, xoa.motor
     v1, v2 = volts
     g1, g2 = theta.gearing, xoa.gearing
@@ -132,15 +135,18 @@ def make_rates(
     return rates
 
 
-def make_release(
-    rates: Rates,
-    theta: Drive,
-    xoa: Drive,
-    coupling: float,
-    volts: tuple[float, float],
-    loads: tuple[float, float],
+def make_dynamics(
+    drives: Drives, volts: tuple[float, float], loads: tuple[float, float]
+) -> tuple[Rates, Release]:
+    """The right-hand side and the break-away rule, with the voltages and loads held."""
+    rates = make_rates(drives, volts, loads)
+    return rates, _make_release(rates, drives, volts, loads)
+
+
+def _make_release(
+    rates: Rates, drives: Drives, volts: tuple[float, float], loads: tuple[float, float]
 ) -> Release:
-    """Break-away with the voltages and loads held: (state, modes) -> modes.
+    """Break-away: (state, modes) -> modes.
 
     A stuck axis slides, in its direction, when the torque its stiction must hold
     exceeds Ts. That torque is the axis's row of the coupled system with its
@@ -148,6 +154,7 @@ def make_release(
     electromagnetic torque less its share of the link and external loads. A release
     changes what the other axis must hold (the coupling), so it is checked once more.
     """
+    theta, xoa, coupling = drives.theta, drives.xoa, drives.coupling
     g1, g2 = theta.gearing, xoa.gearing
     ts1, ts2 = theta.motor.Ts, xoa.motor.Ts
 
