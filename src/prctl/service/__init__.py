@@ -1,0 +1,1 @@
+"""`prctl serve`: the board's owner on the lab PC, taking moves over a Unix socket."""
