@@ -1,0 +1,90 @@
+"""The service's API: newline-delimited JSON over a Unix stream socket.
+
+One request a line, at most `MAX_REQUEST` bytes, validated with pydantic; one reply a
+line. Every reply has `ok`; a refused request has `error` (a short code a program can
+act on: `bad-request`, `too-large`, `busy`, `idle`, `failed`) and `message` (one line
+for a person).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+
+MAX_REQUEST = 64 * 1024
+
+
+class _Request(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class MoveRequest(_Request):
+    op: Literal["move"]
+    #: quantities as on the command line: bare lengths in inches, or with a unit
+    x: str = Field(min_length=1, max_length=64)
+    y: str = Field(min_length=1, max_length=64)
+    mode: Literal["feedforward", "pid"] = "feedforward"
+    move_time: str | None = Field(default=None, min_length=1, max_length=64)
+
+
+class StatusRequest(_Request):
+    op: Literal["status"]
+
+
+class AbortRequest(_Request):
+    op: Literal["abort"]
+
+
+class ZeroRequest(_Request):
+    op: Literal["zero"]
+
+
+class RunsRequest(_Request):
+    op: Literal["runs"]
+    limit: int = Field(default=10, ge=1, le=1000)
+
+
+Request = Annotated[
+    MoveRequest | StatusRequest | AbortRequest | ZeroRequest | RunsRequest,
+    Field(discriminator="op"),
+]
+_REQUEST: TypeAdapter[Request] = TypeAdapter(Request)
+
+
+class RequestError(Exception):
+    """A request that cannot be served; carries the reply's error code."""
+
+    def __init__(self, code: str, message: str) -> None:
+        self.code = code
+        self.message = message
+        super().__init__(message)
+
+
+def parse_request(line: bytes) -> Request:
+    """One request line (without its newline) to a request, or `RequestError`."""
+    if len(line) > MAX_REQUEST:
+        raise RequestError("too-large", f"request over {MAX_REQUEST} bytes")
+    try:
+        data = json.loads(line)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RequestError("bad-request", f"not JSON: {exc}") from None
+    try:
+        return _REQUEST.validate_python(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        where = ".".join(str(p) for p in err["loc"]) or "request"
+        raise RequestError("bad-request", f"{where}: {err['msg']}") from None
+
+
+def ok(**fields: Any) -> bytes:
+    return encode({"ok": True, **fields})
+
+
+def refused(code: str, message: str) -> bytes:
+    return encode({"ok": False, "error": code, "message": message})
+
+
+def encode(reply: dict[str, Any]) -> bytes:
+    return json.dumps(reply, separators=(",", ":"), allow_nan=False).encode() + b"\n"

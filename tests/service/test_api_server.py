@@ -1,0 +1,193 @@
+"""The API socket: requests validated, garbage answered or hung up on, never a crash."""
+
+from __future__ import annotations
+
+import json
+import socket
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from prctl.service.protocol import (
+    MAX_REQUEST,
+    MoveRequest,
+    Request,
+    RequestError,
+    ok,
+    parse_request,
+)
+from prctl.service.server import ApiServer
+
+
+class Recorder:
+    def __init__(self) -> None:
+        self.requests: list[Request] = []
+        self.lock = threading.Lock()
+
+    def __call__(self, request: Request) -> bytes:
+        with self.lock:
+            self.requests.append(request)
+        return ok(op=request.op)
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+    path = str(tmp_path / "api.sock")
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(path)
+    listener.listen()
+    recorder = Recorder()
+    api = ApiServer(listener, recorder, idle_timeout=1.0, max_connections=4)
+    api.start()
+    yield path, recorder
+    api.stop()
+    listener.close()
+
+
+def exchange(path: str, data: bytes, *, replies: int = 1) -> list[dict[str, object]]:
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.settimeout(5)
+        sock.connect(path)
+        sock.sendall(data)
+        buffer = b""
+        while buffer.count(b"\n") < replies:
+            chunk = sock.recv(65536)
+            if not chunk:
+                break
+            buffer += chunk
+    return [json.loads(line) for line in buffer.splitlines()]
+
+
+def test_requests_are_parsed_and_answered_in_order(server: tuple[str, Recorder]) -> None:
+    path, recorder = server
+    lines = b'{"op":"status"}\n{"op":"move","x":"0.1378","y":"3.5 mm"}\n{"op":"runs"}\n'
+    assert exchange(path, lines, replies=3) == [
+        {"ok": True, "op": "status"},
+        {"ok": True, "op": "move"},
+        {"ok": True, "op": "runs"},
+    ]
+    move = recorder.requests[1]
+    assert isinstance(move, MoveRequest)
+    assert (move.x, move.y, move.mode) == ("0.1378", "3.5 mm", "feedforward")
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        (b"not json", "not JSON"),
+        (b'{"op":"fly"}', "op"),
+        (b'{"op":"move","x":"1"}', "y: Field required"),
+        (b'{"op":"move","x":"1","y":"1","mode":"fast"}', "mode"),
+        (b'{"op":"status","extra":1}', "extra"),
+        (b"[1,2]", "request"),
+        (b"\xff\xfe", "not JSON"),
+    ],
+)
+def test_bad_requests_get_an_error_reply(
+    server: tuple[str, Recorder], line: bytes, message: str
+) -> None:
+    path, recorder = server
+    (reply,) = exchange(path, line + b"\n")
+    assert reply["ok"] is False
+    assert reply["error"] == "bad-request"
+    assert message in str(reply["message"])
+    assert recorder.requests == []
+
+
+def test_oversize_request_is_refused_and_hung_up(server: tuple[str, Recorder]) -> None:
+    path, _ = server
+    (reply,) = exchange(path, b'{"op":"status","pad":"' + b"x" * (MAX_REQUEST + 10))
+    assert reply == {
+        "ok": False,
+        "error": "too-large",
+        "message": f"request over {MAX_REQUEST} bytes",
+    }
+
+
+def test_half_sent_request_is_dropped_after_the_idle_timeout(
+    server: tuple[str, Recorder],
+) -> None:
+    path, recorder = server
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.settimeout(5)
+        sock.connect(path)
+        sock.sendall(b'{"op":"sta')
+        assert sock.recv(100) == b""  # hung up, no reply
+    assert recorder.requests == []
+    assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
+
+
+def test_connections_beyond_the_limit_are_told_busy(server: tuple[str, Recorder]) -> None:
+    path, _ = server
+    held = []
+    for _ in range(4):
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        sock.connect(path)
+        held.append(sock)
+    try:
+        (reply,) = exchange(path, b"")
+        assert reply["error"] == "busy"
+    finally:
+        for sock in held:
+            sock.close()
+
+
+def test_a_handler_exception_is_an_error_reply(tmp_path: Path) -> None:
+    def broken(request: Request) -> bytes:
+        raise RuntimeError(f"boom on {request.op}")
+
+    path = str(tmp_path / "s")
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(path)
+    listener.listen()
+    api = ApiServer(listener, broken)
+    api.start()
+    try:
+        assert exchange(path, b'{"op":"status"}\n') == [
+            {"ok": False, "error": "failed", "message": "RuntimeError: boom on status"}
+        ]
+    finally:
+        api.stop()
+
+
+@settings(
+    max_examples=150,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(st.binary(max_size=2000))
+def test_garbage_never_kills_the_server(server: tuple[str, Recorder], garbage: bytes) -> None:
+    path, _ = server
+    for reply in exchange(path, garbage + b"\n", replies=garbage.count(b"\n") + 1):
+        assert set(reply) >= {"ok"}
+    assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
+
+
+FIELD_VALUES = st.one_of(
+    st.none(), st.integers(-5, 2000), st.text(max_size=70), st.floats(allow_nan=False)
+)
+
+
+@settings(max_examples=200, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.sampled_from(["move", "status", "abort", "zero", "runs", "fly"]),
+    st.dictionaries(
+        st.sampled_from(["x", "y", "mode", "move_time", "limit", "junk"]), FIELD_VALUES, max_size=4
+    ),
+)
+def test_parse_request_accepts_only_valid_shapes(op: str, fields: dict[str, object]) -> None:
+    data = {"op": op, **fields}
+    try:
+        request = parse_request(json.dumps(data).encode())
+    except RequestError as exc:
+        assert exc.code == "bad-request"
+    else:
+        assert request.op == op
+        assert "junk" not in fields
+        if isinstance(request, MoveRequest):
+            assert isinstance(fields["x"], str)
+            assert isinstance(fields["y"], str)
