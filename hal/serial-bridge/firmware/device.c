@@ -1,0 +1,191 @@
+/* The bridge's behaviour; see device.h and ../PROTOCOL.md. */
+#include "device.h"
+
+#include <string.h>
+
+/* C99 has no static_assert: a negative array size stops the build instead. */
+typedef char device_id_fits_hello[(sizeof DEVICE_ID - 1u) <= 32u ? 1 : -1];
+
+static void send(uint8_t seq, uint8_t type, const uint8_t *payload, uint8_t len)
+{
+    uint8_t frame[PROTO_MAX_FRAME];
+    uint8_t n = proto_encode_frame(frame, seq, type, payload, len);
+    hw_tx(frame, n);
+}
+
+static void send_error(uint8_t seq, uint8_t code, uint8_t request_type)
+{
+    uint8_t p[2];
+    p[0] = code;
+    p[1] = request_type;
+    send(seq, MSG_ERROR, p, 2);
+}
+
+static void outputs_zero(device_t *d)
+{
+    hw_dac_write(DEVICE_AO_ZERO_CODE, DEVICE_AO_ZERO_CODE);
+    d->armed = 0;
+}
+
+static uint8_t take_status(device_t *d)
+{
+    uint8_t s = d->latched;
+    if (d->dec.stats.discarded_bytes != d->discarded_reported) {
+        s |= STATUS_RX_DISCARDED;
+        d->discarded_reported = d->dec.stats.discarded_bytes;
+    }
+    d->latched = 0;
+    return s;
+}
+
+static void put_i16(uint8_t *p, int16_t v)
+{
+    proto_put_u16(p, (uint16_t)v);
+}
+
+/* Returns 1 if the request was accepted (answered with its own reply, not ERROR). */
+static uint8_t handle(device_t *d, const proto_frame_t *f)
+{
+    uint8_t p[PROTO_MAX_PAYLOAD];
+    uint8_t i;
+    switch (f->type) {
+    case MSG_HELLO: {
+        const uint8_t id_len = (uint8_t)(sizeof DEVICE_ID - 1u);
+        if (f->len != 0) {
+            send_error(f->seq, ERR_BAD_LENGTH, f->type);
+            return 0;
+        }
+        p[0] = PROTO_VERSION;
+        p[1] = DEVICE_AI_CHANNELS;
+        p[2] = DEVICE_AO_CHANNELS;
+        p[3] = DEVICE_AI_BITS;
+        p[4] = DEVICE_AO_BITS;
+        put_i16(p + 5, DEVICE_AI_MIN_MV);
+        put_i16(p + 7, DEVICE_AI_MAX_MV);
+        put_i16(p + 9, DEVICE_AO_MIN_MV);
+        put_i16(p + 11, DEVICE_AO_MAX_MV);
+        proto_put_u16(p + 13, d->watchdog_ms);
+        memcpy(p + 15, DEVICE_ID, id_len);
+        /* A new session: flags from before it would only mislead the new host. */
+        (void)take_status(d);
+        send(f->seq, MSG_HELLO | MSG_REPLY_BIT, p, (uint8_t)(15u + id_len));
+        return 1;
+    }
+    case MSG_EXCHANGE: {
+        uint16_t code[DEVICE_AO_CHANNELS];
+        uint8_t status = 0;
+        uint32_t t;
+        if (f->len != 2u * DEVICE_AO_CHANNELS) {
+            send_error(f->seq, ERR_BAD_LENGTH, f->type);
+            return 0;
+        }
+        for (i = 0; i < DEVICE_AO_CHANNELS; i++) {
+            code[i] = proto_get_u16(f->payload + 2u * i);
+            if (code[i] > DEVICE_AO_FULL_CODE) {
+                code[i] = DEVICE_AO_FULL_CODE;
+                status |= STATUS_OUTPUT_CLAMPED;
+            }
+        }
+        /* Sample before writing: the reply is the world as the request found it, so
+         * the loop-back inputs never catch the outputs mid-step. */
+        t = hw_micros();
+        for (i = 0; i < DEVICE_AI_CHANNELS; i++) {
+            proto_put_u16(p + 2u * i, hw_adc_read(i));
+        }
+        hw_dac_write(code[0], code[1]);
+        d->armed = 1;
+        status |= take_status(d);
+        proto_put_u32(p + 2u * DEVICE_AI_CHANNELS, t);
+        p[2u * DEVICE_AI_CHANNELS + 4u] = status;
+        send(f->seq, MSG_EXCHANGE | MSG_REPLY_BIT, p, (uint8_t)(2u * DEVICE_AI_CHANNELS + 5u));
+        return 1;
+    }
+    case MSG_ZERO:
+        if (f->len != 0) {
+            send_error(f->seq, ERR_BAD_LENGTH, f->type);
+            return 0;
+        }
+        outputs_zero(d);
+        p[0] = take_status(d);
+        send(f->seq, MSG_ZERO | MSG_REPLY_BIT, p, 1);
+        return 1;
+    case MSG_SET_WATCHDOG: {
+        uint16_t ms;
+        if (f->len != 2) {
+            send_error(f->seq, ERR_BAD_LENGTH, f->type);
+            return 0;
+        }
+        ms = proto_get_u16(f->payload);
+        if (ms == 0 || ms > PROTO_MAX_WATCHDOG_MS) {
+            send_error(f->seq, ERR_BAD_VALUE, f->type);
+            return 0;
+        }
+        d->watchdog_ms = ms;
+        proto_put_u16(p, ms);
+        send(f->seq, MSG_SET_WATCHDOG | MSG_REPLY_BIT, p, 2);
+        return 1;
+    }
+    default:
+        send_error(f->seq, ERR_UNKNOWN_TYPE, f->type);
+        return 0;
+    }
+}
+
+static void drain(device_t *d, uint32_t now_ms)
+{
+    proto_frame_t f;
+    proto_event_t ev;
+    while ((ev = proto_dec_next(&d->dec, &f)) != PROTO_EV_NONE) {
+        if (ev == PROTO_EV_BAD_CRC) {
+            /* One report per burst: noise full of false syncs must not flood the host. */
+            if (d->crc_error_due) {
+                d->crc_error_due = 0;
+                send_error(f.seq, ERR_BAD_CRC, f.type);
+            }
+            continue;
+        }
+        d->crc_error_due = 1;
+        /* Only accepted requests feed the watchdog: a host stuck sending malformed
+         * frames is as good as a silent one. */
+        if (handle(d, &f)) {
+            d->last_accept_ms = now_ms;
+        }
+    }
+}
+
+void device_init(device_t *d, uint32_t now_ms)
+{
+    memset(d, 0, sizeof *d);
+    proto_dec_init(&d->dec, PROTO_MAX_PAYLOAD);
+    d->watchdog_ms = PROTO_DEFAULT_WATCHDOG_MS;
+    d->crc_error_due = 1;
+    d->last_rx_ms = now_ms;
+    d->last_accept_ms = now_ms;
+    outputs_zero(d);
+}
+
+void device_rx(device_t *d, uint8_t byte, uint32_t now_ms)
+{
+    d->last_rx_ms = now_ms;
+    proto_dec_push(&d->dec, byte);
+    drain(d, now_ms);
+}
+
+void device_poll(device_t *d, uint32_t now_ms)
+{
+    /* Strictly greater: on a 1 ms tick that guarantees at least the full timeout. */
+    if (proto_dec_pending(&d->dec) &&
+        (uint32_t)(now_ms - d->last_rx_ms) > PROTO_INTER_BYTE_TIMEOUT_MS) {
+        proto_dec_stall(&d->dec);
+        drain(d, now_ms);
+    }
+    if (d->armed && (uint32_t)(now_ms - d->last_accept_ms) > d->watchdog_ms) {
+        outputs_zero(d);
+        d->latched |= STATUS_WATCHDOG_TRIPPED;
+    }
+}
+
+void device_rx_lost(device_t *d)
+{
+    d->latched |= STATUS_RX_DISCARDED;
+}
