@@ -24,7 +24,7 @@ def prototype() -> RigConfig:
     return load_rig("prototype")
 
 
-def sim(url: str = "sim://", rig: RigConfig | None = None, start: float = 0.0) -> SimBoard:
+def sim(url: str = "sim://", *, rig: RigConfig | None = None, start: float = 0.0) -> SimBoard:
     board = open_board(url, rig or prototype(), VirtualClock(start))
     assert isinstance(board, SimBoard)
     return board
@@ -138,13 +138,14 @@ def test_the_plant_only_moves_when_the_clock_does() -> None:
     assert board.plant.theta > 0.0
 
 
-def test_a_move_on_the_board_matches_simulate_dac() -> None:
+@pytest.mark.parametrize(("name", "x_in", "y_in"), [("prototype", 0.1378, 0.1378), ("model", 1, 1)])
+def test_a_move_on_the_board_matches_simulate_dac(name: str, x_in: float, y_in: float) -> None:
     """The loop's order per tick (read, then write) on virtual time, against playback."""
-    rig = prototype()
-    table = plan_table(rig, home_pose(rig), 0.1378 * INCH, 0.1378 * INCH)
+    rig = load_rig(name)
+    table = plan_table(rig, home_pose(rig), x_in * INCH, y_in * INCH)
     expected = simulate_dac(rig, home_pose(rig), table.theta.dac, table.xoa.dac, settle_ticks=10)
     # opened off the period grid: the first command that moves anything aligns it
-    board = sim(start=0.0042)
+    board = sim(rig=rig, start=0.0042)
     clock = clock_of(board)
     t0 = clock.now() + 0.3
     commands = [*zip(table.theta.dac, table.xoa.dac, strict=True), *[(0.0, 0.0)] * 10]

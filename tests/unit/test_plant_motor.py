@@ -170,3 +170,16 @@ def test_an_electrical_time_constant_too_short_for_the_step_is_refused() -> None
     rig = with_motor(load_rig("model"), "xoa", L=1e-5)
     with pytest.raises(ConfigError, match=r"xoa\.motor\.L.*too short"):
         Plant(rig, home_pose(rig))
+
+
+@pytest.mark.parametrize("rig_name", ["prototype", "model"])
+def test_a_stopped_motor_comes_to_rest(rig_name: str) -> None:
+    rig = load_rig(rig_name)
+    plant = Plant(rig, home_pose(rig))
+    assert plant.at_rest
+    run(plant, 5.0, 0.2)
+    assert not plant.at_rest
+    run(plant, 0.0, 1.0)
+    assert plant.at_rest and plant.i_theta == pytest.approx(0.0, abs=1e-12)
+    plant.load_theta = 1e-9
+    assert not plant.at_rest

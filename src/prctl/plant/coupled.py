@@ -13,6 +13,7 @@ from prctl.plant.stepper import integrate
 DEFAULT_STEP = 0.0006  # s, the thesis's fixed rk23 step
 #: h R / L beyond which RK3 stops damping the electrical mode (its limit is about 2.5)
 MAX_ELECTRICAL_STEP = 2.0
+CURRENT_AT_REST = 1e-12  # A
 
 
 class Plant:
@@ -74,10 +75,15 @@ class Plant:
 
     @property
     def at_rest(self) -> bool:
-        """Both shafts held with no current or load: at 0 V nothing changes."""
+        """Both shafts held with no current or load: at 0 V nothing changes.
+
+        A decaying winding current ends in denormals rather than at exactly 0; below
+        `CURRENT_AT_REST` it holds nothing (Kt i is ~1e-11 of any break-away torque).
+        """
         return (
             self._modes == (0.0, 0.0)
-            and self._state[4] == self._state[5] == 0.0
+            and abs(self._state[4]) < CURRENT_AT_REST
+            and abs(self._state[5]) < CURRENT_AT_REST
             and self.load_theta == self.load_xoa == 0.0
         )
 
