@@ -17,9 +17,8 @@ FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
 
 FORM = (
     "sim://[?seed=INT][&noise=VOLTS][&plant=NAME|PATH.toml][&theta=ANGLE][&xoa=LENGTH]"
-    f"[&fault={'|'.join(FAULT_KINDS)}[&at=SECONDS]] (bare noise in V, theta in rad, "
-    "xoa (the carriage's joint coordinate, home by default) in inches, at in seconds "
-    "after the board opens, default 0)"
+    f"[&fault={'|'.join(FAULT_KINDS)}[&at=SECONDS]]; bare numbers: noise V, theta rad, "
+    "xoa in (the joint, default home), at s after the board opens (default 0)"
 )
 OPTIONS = frozenset({"seed", "noise", "plant", "theta", "xoa", "fault", "at"})
 

@@ -67,7 +67,8 @@ def integrate(
         w2 += c1 * a2 + c2 * a2_2 + c3 * a2_3
         i1 += c1 * b1 + c2 * b1_2 + c3 * b1_3
         i2 += c1 * b2 + c2 * b2_2 + c3 * b2_3
-        # a speed that reached or crossed zero sticks (friction's direction is then moot)
+        # A speed that reached or crossed zero sticks. Without static friction there is
+        # no Coulomb either (Tc <= Ts), so the shaft just turns round.
         if d1 and w1 * d1 <= 0.0:
             if sticky1:
                 d1 = w1 = 0.0
