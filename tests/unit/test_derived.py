@@ -39,49 +39,49 @@ def check_config(*args: str) -> dict[str, dict[str, dict[str, float | None]]]:
     return json.loads(out.stdout)  # type: ignore[no-any-return]
 
 
-@pytest.fixture(scope="module")
-def tables() -> dict[str, dict[str, dict[str, dict[str, float | None]]]]:
-    return {rig: check_config(rig, "--plant", f"{rig}-tables") for rig in ("model", "prototype")}
+Derived = dict[str, dict[str, dict[str, float | None]]]
 
 
 @pytest.fixture(scope="module")
-def shipped() -> dict[str, dict[str, dict[str, dict[str, float | None]]]]:
-    return {rig: check_config(rig) for rig in ("model", "prototype")}
+def derived() -> dict[str, dict[str, Derived]]:
+    """check-config's output by source: the printed tables (the plant overlays) and the
+    controller values the shipped configs carry."""
+    return {
+        "tables": {
+            rig: check_config(rig, "--plant", f"{rig}-tables") for rig in ("model", "prototype")
+        },
+        "shipped": {rig: check_config(rig) for rig in ("model", "prototype")},
+    }
 
 
+@pytest.fixture(scope="module")
+def tables(derived: dict[str, dict[str, Derived]]) -> dict[str, Derived]:
+    return derived["tables"]
+
+
+@pytest.mark.parametrize("source", ["tables", "shipped"])
 @pytest.mark.parametrize(("rig", "axis", "key", "printed"), PRINTED)
-def test_printed_constants_from_the_tables(
-    tables: dict[str, dict[str, dict[str, dict[str, float | None]]]],
+def test_printed_constants(
+    derived: dict[str, dict[str, Derived]],
+    source: str,
     rig: str,
     axis: str,
     key: str,
     printed: float,
 ) -> None:
-    value = tables[rig]["axes"][axis][key]
-    assert value == pytest.approx(printed, rel=0.015)
-
-
-@pytest.mark.parametrize(("rig", "axis", "key", "printed"), PRINTED)
-def test_printed_constants_from_the_shipped_controller_values(
-    shipped: dict[str, dict[str, dict[str, dict[str, float | None]]]],
-    rig: str,
-    axis: str,
-    key: str,
-    printed: float,
-) -> None:
-    value = shipped[rig]["axes"][axis][key]
+    value = derived[source][rig]["axes"][axis][key]
     assert value == pytest.approx(printed, rel=0.015)
 
 
 def test_prototype_has_no_electrical_time_constant(
-    tables: dict[str, dict[str, dict[str, dict[str, float | None]]]],
+    tables: dict[str, Derived],
 ) -> None:
     assert tables["prototype"]["axes"]["theta"]["tau_e_s"] is None
     assert tables["prototype"]["axes"]["xoa"]["tau_e_s"] is None
 
 
 def test_prototype_rotation_breakout_as_printed_is_not_its_own_table(
-    tables: dict[str, dict[str, dict[str, dict[str, float | None]]]],
+    tables: dict[str, Derived],
 ) -> None:
     # Table C.4 (c) prints a break-out current of 0.078 A, but its own Ts/Kt is
     # 0.1850/2.8466 = 0.0650 A: the printed figure is the translation's running current
