@@ -32,6 +32,11 @@ class Replay:
     ticks_played: int
     comparison: Comparison
 
+    @property
+    def joints(self) -> dict[str, FloatArray]:
+        """The simulated joints by the record's column names."""
+        return {"theta_rad": self.theta, "xoa_m": self.xoa}
+
 
 def recorded_start(record: RunRecord) -> Pose:
     return Pose(

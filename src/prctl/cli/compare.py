@@ -48,7 +48,7 @@ def compare(
     replayed = replay(record, model)
     if out is None:
         out = run_dir / ("compare" if plant is None else f"compare-{resolve_plant(plant).stem}")
-    simulated = Simulated(label, replayed.t, {"theta_rad": replayed.theta, "xoa_m": replayed.xoa})
+    simulated = Simulated(label, replayed.t, replayed.joints)
     png = save_png(joints_figure(record, simulated), out / "compare.png")
     doc = {
         "run": str(run_dir),

@@ -14,8 +14,8 @@ JOINT_ROWS = (
     "planned final",
     "measured final",
     "simulated final",
-    "measured overshoot (of the stroke)",
-    "simulated overshoot (of the stroke)",
+    "measured overshoot, of the stroke (− short)",
+    "simulated overshoot, of the stroke (− short)",
 )
 
 
