@@ -6,9 +6,12 @@ the loop's I/O time is two measurable calls whatever the backend.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from types import TracebackType
 from typing import Protocol
+
+from prctl.errors import BoardError
 
 #: Volts on A/D channels 0..3 (0: theta command loop-back, 1: theta pot,
 #: 2: xoa command loop-back, 3: xoa pot), in that order.
@@ -42,8 +45,11 @@ class Board(Protocol):
     """A DAQ board as the control loop sees it.
 
     `write_outputs` takes D/A volts (the amplifier's input, before its gain of 2); a
-    backend clamps them to the rig's D/A range. `close` zeroes the outputs first.
-    Any failure is raised as `prctl.errors.BoardError` (or a subclass).
+    backend clamps them to the rig's D/A range (`clamp_outputs`). `zero` drives every
+    D/A output the backend can reach to 0 V, the rig's two at least. `close` zeroes
+    the outputs first, and a second `close` does nothing; any other call on a closed
+    board raises `BoardError`. Any failure is raised as `prctl.errors.BoardError` (or
+    a subclass), after the backend has tried to zero the outputs.
     """
 
     @property
@@ -67,8 +73,25 @@ class Board(Protocol):
     ) -> None: ...
 
 
+def clamp_outputs(
+    ao0_v: float, ao1_v: float, volt_range: tuple[float, float]
+) -> tuple[float, float]:
+    """Both D/A volts limited to `volt_range`; a NaN or infinite command is a fault."""
+    low, high = volt_range
+    for name, volts in (("ao0", ao0_v), ("ao1", ao1_v)):
+        if not math.isfinite(volts):
+            raise BoardError(f"D/A command {name} = {volts!r} V is not a finite voltage")
+    return (min(max(ao0_v, low), high), min(max(ao1_v, low), high))
+
+
 class BoardBase:
-    """Shared context-manager and close-zeroes-first behaviour for backends."""
+    """Shared behaviour for backends: close zeroes first, once; a context manager.
+
+    Subclasses override `zero` and `_release`, and call `_ensure_open` at the top of
+    each I/O method so a closed board refuses use instead of touching a freed device.
+    """
+
+    _closed: bool = False
 
     def zero(self) -> None:
         raise NotImplementedError
@@ -76,10 +99,17 @@ class BoardBase:
     def _release(self) -> None:
         """Free the device; called by `close` after the outputs are zeroed."""
 
+    def _ensure_open(self) -> None:
+        if self._closed:
+            raise BoardError("the board is closed; open it again to use it")
+
     def close(self) -> None:
+        if self._closed:
+            return
         try:
             self.zero()
         finally:
+            self._closed = True
             self._release()
 
     def __enter__(self) -> BoardBase:
