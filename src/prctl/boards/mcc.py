@@ -1,0 +1,164 @@
+"""MCC DAQ boards through MCC's libuldaq (`uldaq://`; SPEC §7, §10).
+
+Each `read_inputs` makes one `a_in` per channel (the library has no single-call,
+multi-channel single-point read), in the rig's input mode at the rig's A/D range
+(BIP5VOLTS). Each `write_outputs` is one `a_out_list` over the rig's two D/A channels
+(any channel between them is held at 0 V), opened at the narrowest range holding the
+rig's ±5 V (BIP10VOLTS: no USB output offers ±5 V) and clamped to ±5 V here, since the
+library refuses an out-of-range value instead of clamping it. `zero` writes 0 V to
+every D/A channel of the device, so `prctl zero` leaves no output live. The outputs
+are zeroed at open, on close, and before any failed call's error is raised.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TypeVar
+
+from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs
+from prctl.boards.mcc_driver import (
+    INPUT_MODES,
+    board_error,
+    capabilities,
+    error_name,
+    import_uldaq,
+    inventory,
+    listed,
+    release,
+)
+from prctl.boards.mcc_fit import DeviceCaps, run_ranges
+from prctl.boards.mcc_select import select_device
+from prctl.errors import BoardError, BoardOpenError
+
+if TYPE_CHECKING:
+    from prctl.boards.registry import BoardUrl
+    from prctl.clock import Clock
+    from prctl.config import RigConfig
+
+FORM = "uldaq://[SERIAL or PRODUCT][?serial=SERIAL&product=PRODUCT&index=N]"
+OPTIONS = frozenset({"serial", "product", "index"})
+
+T = TypeVar("T")
+
+
+class MccBoard(BoardBase):
+    """A connected MCC device serving one rig; made by `open_board`."""
+
+    def __init__(self, ul: Any, device: Any, caps: DeviceCaps, rig: RigConfig, name: str) -> None:
+        ai_range, ao_range = run_ranges(caps, rig, name)
+        self._ul = ul
+        self._device = device
+        self._ai = device.get_ai_device()
+        self._ao = device.get_ao_device()
+        self._name = name
+        self._mode = ul.AiInputMode[INPUT_MODES[rig.daq.input_mode]]
+        self._ai_range = ul.Range[ai_range]
+        self._ao_range = ul.Range[ao_range]
+        self._ai_channels = rig.daq.channels.ai
+        self._ao_channels = rig.daq.channels.ao
+        self._ao_limits = rig.daq.ao_range
+        self._ao_count = caps.ao_channels
+        self._info = BoardInfo(
+            backend="uldaq",
+            product=caps.product,
+            serial=caps.serial,
+            ai_channels=len(self._ai_channels),
+            ao_channels=len(self._ao_channels),
+            ai_range_v=rig.daq.ai_range,
+            ao_range_v=rig.daq.ao_range,
+            ai_bits=caps.ai_bits,
+            ao_bits=caps.ao_bits,
+        )
+
+    @property
+    def info(self) -> BoardInfo:
+        return self._info
+
+    def read_inputs(self) -> Inputs:
+        self._ensure_open()
+        flag = self._ul.AInFlag.DEFAULT
+        v0, v1, v2, v3 = (
+            self._call(
+                f"reading A/D channel {ch}", self._ai.a_in, ch, self._mode, self._ai_range, flag
+            )
+            for ch in self._ai_channels
+        )
+        return (float(v0), float(v1), float(v2), float(v3))
+
+    def write_outputs(self, ao0_v: float, ao1_v: float) -> None:
+        self._ensure_open()
+        try:
+            volts = clamp_outputs(ao0_v, ao1_v, self._ao_limits)
+        except BoardError as error:
+            raise self._zeroed(error) from None
+        low, high = min(self._ao_channels), max(self._ao_channels)
+        data = [0.0] * (high - low + 1)
+        for channel, value in zip(self._ao_channels, volts, strict=True):
+            data[channel - low] = value
+        self._call("writing the D/A outputs", self._write, low, data)
+
+    def zero(self) -> None:
+        self._ensure_open()
+        try:
+            self._write_zero()
+        except Exception as exc:
+            raise self._error(exc, "zeroing the D/A outputs") from exc
+
+    def _write(self, low: int, data: list[float]) -> None:
+        ranges = [self._ao_range] * len(data)
+        flag = self._ul.AOutListFlag.DEFAULT
+        self._ao.a_out_list(low, low + len(data) - 1, ranges, flag, data)
+
+    def _write_zero(self) -> None:
+        self._write(0, [0.0] * self._ao_count)
+
+    def _error(self, exc: Exception, doing: str) -> BoardError:
+        return board_error(self._ul, exc, f"{self._name}: {doing}", opening=False)
+
+    def _call(self, doing: str, call: Callable[..., T], *args: Any) -> T:
+        try:
+            return call(*args)
+        except Exception as exc:
+            raise self._zeroed(self._error(exc, doing)) from exc
+
+    def _zeroed(self, error: BoardError) -> BoardError:
+        """`error` once the outputs have been zeroed, or saying that zeroing failed too."""
+        try:
+            self._write_zero()
+        except Exception as exc:
+            note = f"zeroing the outputs failed too ({error_name(self._ul, exc)})"
+        else:
+            note = "outputs zeroed"
+        return type(error)(f"{error}; {note}", code=error.code)
+
+    def _release(self) -> None:
+        release(self._device)
+
+
+def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> MccBoard:
+    """Find, check and connect the device `url` names, with its outputs at 0 V."""
+    del clock  # the device's own converters pace nothing here; the loop's clock does
+    ul = import_uldaq()
+    descriptors = inventory(ul, f"{url.text}: listing the MCC devices")
+    chosen = select_device(url, listed(descriptors))
+    name = f"{url.text} ({chosen.product} serial {chosen.serial})"
+    try:
+        device = ul.DaqDevice(descriptors[chosen.index])
+    except Exception as exc:
+        raise board_error(ul, exc, f"{name}: creating the device", opening=True) from exc
+    try:
+        caps = capabilities(ul, device, chosen)
+        run_ranges(caps, rig, name)  # refuse before connecting to a device that cannot serve
+        try:
+            device.connect()
+        except Exception as exc:
+            raise board_error(ul, exc, f"{name}: connecting", opening=True) from exc
+        board = MccBoard(ul, device, caps, rig, name)
+        try:
+            board.zero()
+        except BoardError as exc:
+            raise BoardOpenError(str(exc), code=exc.code) from exc
+    except BaseException:
+        release(device)
+        raise
+    return board
