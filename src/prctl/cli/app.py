@@ -11,8 +11,10 @@ import warnings
 
 import typer
 
+from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.plan import plan
+from prctl.cli.zero import zero
 
 app = typer.Typer(
     name="prctl",
@@ -23,6 +25,8 @@ app = typer.Typer(
 )
 app.command("plan")(plan)
 app.command("check-config")(check_config)
+app.command("boards")(boards)
+app.command("zero")(zero)
 
 EXIT_INTERRUPTED = 130
 

@@ -1,0 +1,83 @@
+"""The boards `prctl boards` lists: the simulator, MCC devices and serial ports.
+
+Nothing is connected or written: MCC devices are described from their info, which
+needs no connection. When a kind of board cannot be listed (no libuldaq, say), one
+entry without a URL says why and how to fix it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from prctl.boards.mcc_driver import capabilities, import_uldaq, inventory, listed, release
+from prctl.boards.mcc_errors import UDEV_HINT
+from prctl.boards.mcc_fit import DeviceCaps, fit_problems
+from prctl.boards.mcc_select import NO_PERMISSION_SERIAL, Listed
+from prctl.errors import BoardError, DriverMissingError
+
+if TYPE_CHECKING:
+    from prctl.config import RigConfig
+
+
+@dataclass(frozen=True)
+class Seen:
+    """A board that can be opened at `url`, or (url None) why none of a kind can."""
+
+    kind: str
+    url: str | None
+    description: str
+    problem: str | None = None
+
+
+def simulator() -> list[Seen]:
+    return [Seen("sim", "sim://", "the simulated board: the rig's plant physics, no hardware")]
+
+
+def _describe(caps: DeviceCaps) -> str:
+    se, diff = caps.ai_channels.get("single-ended", 0), caps.ai_channels.get("differential", 0)
+    return (
+        f"{caps.product} serial {caps.serial}: {se} A/D ({diff} differential) "
+        f"{caps.ai_bits}-bit; {caps.ao_channels} D/A {','.join(caps.ao_ranges) or '-'} "
+        f"{caps.ao_bits}-bit"
+    )
+
+
+def _mcc_entry(ul: Any, descriptor: Any, device_listed: Listed, rig: RigConfig) -> Seen:
+    device = ul.DaqDevice(descriptor)
+    try:
+        caps = capabilities(ul, device, device_listed)
+    finally:
+        release(device)
+    if device_listed.serial == NO_PERMISSION_SERIAL:
+        problem: str | None = f"no permission to open it: {UDEV_HINT}"
+    else:
+        misfits = fit_problems(caps, rig)
+        problem = f"cannot run rig {rig.name}: " + "; ".join(misfits) if misfits else None
+    return Seen("uldaq", device_listed.url, _describe(caps), problem)
+
+
+def mcc_devices(rig: RigConfig) -> list[Seen]:
+    """Each MCC USB device, checked against `rig`; or one entry saying why there are none."""
+    try:
+        ul = import_uldaq()
+        descriptors = inventory(ul, "listing the MCC devices")
+    except (DriverMissingError, BoardError) as exc:
+        return [Seen("uldaq", None, "MCC devices cannot be listed", str(exc))]
+    if not descriptors:
+        return [Seen("uldaq", None, "no MCC device plugged in (check `lsusb -d 09db:`)")]
+    return [
+        _mcc_entry(ul, descriptor, device_listed, rig)
+        for descriptor, device_listed in zip(descriptors, listed(descriptors), strict=True)
+    ]
+
+
+def serial_ports() -> list[Seen]:
+    from serial.tools.list_ports import comports
+
+    ports = sorted(comports(), key=lambda port: str(port.device))
+    return [Seen("serial", f"serial://{p.device}", f"{p.description} [{p.hwid}]") for p in ports]
+
+
+def discover(rig: RigConfig) -> list[Seen]:
+    return [*simulator(), *mcc_devices(rig), *serial_ports()]

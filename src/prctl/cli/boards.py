@@ -1,0 +1,31 @@
+"""`prctl boards`: the boards prctl can see, each with the URL that opens it (SPEC §9)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from typing import Annotated
+
+import typer
+
+from prctl.cli import options
+
+
+def boards(
+    rig: Annotated[
+        str, typer.Option("--rig", help="check MCC devices against this rig; " + options.RIG_HELP)
+    ] = "prototype",
+    as_json: Annotated[bool, typer.Option("--json", help="print the list as JSON")] = False,
+) -> None:
+    """List the simulator, the MCC devices and the serial ports, with their board URLs."""
+    from prctl.boards.discover import discover
+
+    seen = discover(options.rig(rig))
+    if as_json:
+        typer.echo(json.dumps([asdict(entry) for entry in seen], indent=2))
+        return
+    width = max(len(entry.url or entry.kind) for entry in seen)
+    for entry in seen:
+        typer.echo(f"{entry.url or entry.kind:<{width}}  {entry.description}")
+        if entry.problem:
+            typer.echo(f"{'':<{width}}  ! {entry.problem}")
