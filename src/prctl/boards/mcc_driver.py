@@ -25,7 +25,7 @@ def import_uldaq() -> Any:
         import uldaq
     except OSError as exc:
         raise DriverMissingError(
-            f"libuldaq, MCC's driver library, is not installed ({exc})", hint=INSTALL_HINT
+            f"libuldaq, MCC's driver library, cannot be loaded ({exc})", hint=INSTALL_HINT
         ) from None
     return uldaq
 

@@ -1,0 +1,155 @@
+"""The contract every board backend keeps (`prctl.boards.base.Board`), as pytest tests.
+
+A backend binds it with one small module that star-imports these tests and defines a
+`board_factory` fixture returning a `BoardFactory`:
+
+    from tests.contract_suite import *  # noqa: F403
+    from tests.contract_suite import BoardFactory
+
+    @pytest.fixture
+    def board_factory() -> BoardFactory:
+        return BoardFactory(url="sim://?seed=1", rig=load_rig("prototype"), applied=...)
+
+`applied` observes the D/A volts the device holds from outside the board's own API
+(the loop-back channels, the device's log), and must work after `close`.
+Bindings: tests/sim/test_contract_sim.py, tests/protocol/test_contract_uldaq.py.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import pytest
+
+from prctl.boards import Board, open_board, parse_board_url
+from prctl.boards.registry import BACKENDS
+from prctl.clock import Clock, VirtualClock
+from prctl.config import RigConfig
+from prctl.errors import BoardError, BoardUrlError
+
+
+@dataclass
+class BoardFactory:
+    """How the contract opens a backend's board and observes its outputs."""
+
+    url: str
+    rig: RigConfig
+    #: the (ao0, ao1) volts the device holds now, observed outside the board's API
+    applied: Callable[[Board], tuple[float, float]]
+    #: how closely `applied` reproduces a written value (D/A and A/D resolution, noise)
+    tolerance_v: float = 1e-6
+    clock: Clock = field(default_factory=VirtualClock)
+
+    def open(self, url: str | None = None) -> Board:
+        return open_board(url or self.url, self.rig, self.clock)
+
+    def assert_applied(self, board: Board, expected: tuple[float, float]) -> None:
+        assert self.applied(board) == pytest.approx(expected, abs=self.tolerance_v)
+
+
+def test_info_is_sane(board_factory: BoardFactory) -> None:
+    daq = board_factory.rig.daq
+    with board_factory.open() as board:
+        info = board.info
+    assert info.backend == parse_board_url(board_factory.url).scheme
+    assert (info.ai_channels, info.ao_channels) == (4, 2)
+    assert info.ai_range_v == daq.ai_range
+    assert info.ao_range_v == daq.ao_range
+    assert 8 <= info.ai_bits <= 24
+    assert 8 <= info.ao_bits <= 24
+    assert info.product
+    assert info.serial
+    assert info.product in info.describe()
+
+
+def test_read_inputs_gives_four_volts_in_the_ai_range(board_factory: BoardFactory) -> None:
+    low, high = board_factory.rig.daq.ai_range
+    with board_factory.open() as board:
+        for _ in range(3):
+            volts = board.read_inputs()
+            assert len(volts) == 4
+            for v in volts:
+                assert isinstance(v, float)
+                assert math.isfinite(v)
+                assert low <= v <= high
+
+
+def test_write_outputs_reaches_both_outputs(board_factory: BoardFactory) -> None:
+    with board_factory.open() as board:
+        board.write_outputs(1.25, -0.5)
+        board_factory.assert_applied(board, (1.25, -0.5))
+        board.write_outputs(-2.0, 3.5)
+        board_factory.assert_applied(board, (-2.0, 3.5))
+
+
+def test_write_outputs_clamps_to_the_rigs_da_range(board_factory: BoardFactory) -> None:
+    low, high = board_factory.rig.daq.ao_range
+    with board_factory.open() as board:
+        board.write_outputs(high + 3.0, low - 4.0)
+        board_factory.assert_applied(board, (high, low))
+        board.write_outputs(low - 0.001, high + 100.0)
+        board_factory.assert_applied(board, (low, high))
+
+
+def test_a_non_finite_command_is_a_fault_that_zeroes(board_factory: BoardFactory) -> None:
+    with board_factory.open() as board:
+        board.write_outputs(1.0, -1.0)
+        with pytest.raises(BoardError, match="not a finite voltage"):
+            board.write_outputs(math.nan, 0.5)
+        board_factory.assert_applied(board, (0.0, 0.0))
+
+
+def test_zero_gives_0v_on_both_outputs(board_factory: BoardFactory) -> None:
+    with board_factory.open() as board:
+        board.write_outputs(2.0, -3.0)
+        board_factory.assert_applied(board, (2.0, -3.0))
+        board.zero()
+        board_factory.assert_applied(board, (0.0, 0.0))
+
+
+def test_close_zeroes_first_and_is_idempotent(board_factory: BoardFactory) -> None:
+    board = board_factory.open()
+    board.write_outputs(2.0, -3.0)
+    board.close()
+    board_factory.assert_applied(board, (0.0, 0.0))
+    board.close()
+    board_factory.assert_applied(board, (0.0, 0.0))
+
+
+def test_the_context_manager_closes_on_an_exception(board_factory: BoardFactory) -> None:
+    with pytest.raises(RuntimeError, match="mid-move"), board_factory.open() as board:
+        board.write_outputs(-2.5, 4.0)
+        raise RuntimeError("mid-move")
+    board_factory.assert_applied(board, (0.0, 0.0))
+    with pytest.raises(BoardError, match="closed"):
+        board.read_inputs()
+
+
+USES: dict[str, Callable[[Board], object]] = {
+    "read_inputs": lambda board: board.read_inputs(),
+    "write_outputs": lambda board: board.write_outputs(1.0, 1.0),
+    "zero": lambda board: board.zero(),
+}
+
+
+@pytest.mark.parametrize("use", sorted(USES))
+def test_use_after_close_raises_board_error(board_factory: BoardFactory, use: str) -> None:
+    board = board_factory.open()
+    board.close()
+    with pytest.raises(BoardError, match="closed"):
+        USES[use](board)
+    board_factory.assert_applied(board, (0.0, 0.0))
+
+
+def test_an_unknown_option_is_refused_with_the_form(board_factory: BoardFactory) -> None:
+    joiner = "&" if "?" in board_factory.url else "?"
+    url = f"{board_factory.url}{joiner}no-such-option=1"
+    with pytest.raises(BoardUrlError) as refused:
+        board_factory.open(url)
+    scheme = parse_board_url(board_factory.url).scheme
+    form: str = importlib.import_module(BACKENDS[scheme]).FORM
+    assert "'no-such-option'" in str(refused.value)
+    assert form in str(refused.value)
