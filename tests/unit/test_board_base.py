@@ -1,0 +1,71 @@
+"""What every backend inherits from prctl.boards.base: the clamp and close-once."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from prctl.boards.base import BoardBase, clamp_outputs
+from prctl.errors import BoardError
+
+
+@pytest.mark.parametrize(
+    ("command", "clamped"),
+    [
+        ((1.25, -0.5), (1.25, -0.5)),
+        ((5.0, -5.0), (5.0, -5.0)),
+        ((5.001, -7.0), (5.0, -5.0)),
+        ((-1e9, 1e9), (-5.0, 5.0)),
+    ],
+)
+def test_clamp_limits_each_output_to_the_range(
+    command: tuple[float, float], clamped: tuple[float, float]
+) -> None:
+    assert clamp_outputs(*command, (-5.0, 5.0)) == clamped
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_a_non_finite_command_is_a_fault(bad: float) -> None:
+    with pytest.raises(BoardError, match=r"D/A command ao1 = .* V is not a finite voltage"):
+        clamp_outputs(0.0, bad, (-5.0, 5.0))
+
+
+class Recording(BoardBase):
+    def __init__(self, fail_zero: bool = False) -> None:
+        self.calls: list[str] = []
+        self.fail_zero = fail_zero
+
+    def zero(self) -> None:
+        self._ensure_open()
+        self.calls.append("zero")
+        if self.fail_zero:
+            raise BoardError("zero failed")
+
+    def _release(self) -> None:
+        self.calls.append("release")
+
+
+def test_close_zeroes_then_releases_once() -> None:
+    board = Recording()
+    board.close()
+    board.close()
+    assert board.calls == ["zero", "release"]
+    with pytest.raises(BoardError, match="the board is closed"):
+        board.zero()
+
+
+def test_a_failing_zero_still_releases_and_marks_the_board_closed() -> None:
+    board = Recording(fail_zero=True)
+    with pytest.raises(BoardError, match="zero failed"):
+        board.close()
+    assert board.calls == ["zero", "release"]
+    board.close()
+    assert board.calls == ["zero", "release"]
+
+
+def test_the_context_manager_closes_on_an_exception() -> None:
+    board = Recording()
+    with pytest.raises(KeyError), board:
+        raise KeyError("mid-move")
+    assert board.calls == ["zero", "release"]
