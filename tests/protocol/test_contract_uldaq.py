@@ -11,6 +11,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+
 from tests import contract_suite
 from tests.doubles.libuldaq import harness
 

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+
 from tests.doubles.libuldaq import harness
 
 SERIAL = "01ABCDEF"

@@ -16,9 +16,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from tests.doubles.libuldaq import harness
 
 from prctl.config import load_rig, shipped_dir
+from tests.doubles.libuldaq import harness
 
 SERIAL = "01ABCDEF"
 

@@ -12,11 +12,11 @@ import os
 from pathlib import Path
 
 import pytest
-from tests.contract_suite import *  # noqa: F403
-from tests.contract_suite import BoardFactory
 
 from prctl.boards import Board
 from prctl.config import RigConfig, load_rig
+from tests.contract_suite import *  # noqa: F403
+from tests.contract_suite import BoardFactory
 
 
 def applied_outputs(log: Path, channels: tuple[int, int]) -> tuple[float, float]:
