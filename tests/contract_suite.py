@@ -94,12 +94,18 @@ def test_write_outputs_clamps_to_the_rigs_da_range(board_factory: BoardFactory) 
         board_factory.assert_applied(board, (low, high))
 
 
-def test_a_non_finite_command_is_a_fault_that_zeroes(board_factory: BoardFactory) -> None:
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_a_non_finite_command_is_refused(board_factory: BoardFactory, bad: float) -> None:
     with board_factory.open() as board:
         board.write_outputs(1.0, -1.0)
-        with pytest.raises(BoardError, match="not a finite voltage"):
-            board.write_outputs(math.nan, 0.5)
-        board_factory.assert_applied(board, (0.0, 0.0))
+        with pytest.raises(BoardError, match="finite"):
+            board.write_outputs(0.5, bad)
+        # it never reaches the device: the outputs hold the last command, or 0 V if the
+        # backend zeroed on the fault (the caller zeroes on any BoardError anyway)
+        held = board_factory.applied(board)
+        assert held in [
+            pytest.approx(p, abs=board_factory.tolerance_v) for p in ((1.0, -1.0), (0.0, 0.0))
+        ]
 
 
 def test_zero_gives_0v_on_both_outputs(board_factory: BoardFactory) -> None:

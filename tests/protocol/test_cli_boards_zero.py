@@ -201,3 +201,9 @@ def test_zero_that_fails_says_why_in_one_line(fail: str, code: int, says: str) -
     assert len(lines) == 1, proc.stderr
     assert lines[0].startswith("error: uldaq:// (USB-1608GX-2AO serial 01ABCDEF): ")
     assert says in lines[0]
+
+
+def test_zero_alone_zeroes_the_prototype_rigs_board() -> None:
+    proc = with_fake("zero", env={})
+    out = harness.assert_ok(proc)
+    assert out.startswith("sim://: every D/A output at 0 V (sim: simulated PR rig (prototype)")

@@ -49,7 +49,8 @@ class Board(Protocol):
     D/A output the backend can reach to 0 V, the rig's two at least. `close` zeroes
     the outputs first, and a second `close` does nothing; any other call on a closed
     board raises `BoardError`. Any failure is raised as `prctl.errors.BoardError` (or
-    a subclass), after the backend has tried to zero the outputs.
+    a subclass); the caller then zeroes the outputs (a backend that can still reach its
+    device, as uldaq's, has tried to already).
     """
 
     @property

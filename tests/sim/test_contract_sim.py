@@ -1,0 +1,38 @@
+"""The simulated board keeps the board contract (tests/contract_suite.py).
+
+While the board is open its outputs are observed through the loop-back channels A/D 0
+and 2 (SPEC §5); a closed board cannot be read, so then the D/A state behind them is.
+"""
+
+from __future__ import annotations
+
+from typing import cast
+
+import pytest
+
+from prctl.boards import Board
+from prctl.boards.sim import SimBoard
+from prctl.config import RigConfig, load_rig
+from tests.contract_suite import *  # noqa: F403
+from tests.contract_suite import BoardFactory
+
+
+def applied(board: Board) -> tuple[float, float]:
+    sim = cast(SimBoard, board)
+    if sim._closed:
+        return sim._ao
+    ai0, _, ai2, _ = board.read_inputs()
+    return (ai0, ai2)
+
+
+@pytest.fixture(scope="module")
+def rig() -> RigConfig:
+    return load_rig("prototype")
+
+
+@pytest.fixture
+def board_factory(rig: RigConfig) -> BoardFactory:
+    low, high = rig.daq.ao_range
+    # one step of the D/A and one of the A/D reading it back
+    step = (high - low) / 2**rig.daq.ao_bits + (high - low) / 2**rig.daq.ai_bits
+    return BoardFactory(url="sim://?seed=1", rig=rig, applied=applied, tolerance_v=step)
