@@ -231,6 +231,15 @@ def test_when_zeroing_fails_too_the_error_says_so_and_close_still_frees_the_devi
     assert lines(log)[-2:] == RELEASE
 
 
+def refused_at_open(log: Path, env: dict[str, str]) -> str:
+    """The message of the BoardOpenError (exit 2) that opening uldaq:// raises."""
+    error_type, message, exit_code = run(
+        "print(json.dumps(attempt(board)))", {**env, "FAKE_ULDAQ_LOG": str(log)}
+    )
+    assert (error_type, exit_code) == ("BoardOpenError", 2)
+    return str(message)
+
+
 @pytest.mark.parametrize(
     ("env", "says"),
     [
@@ -251,10 +260,7 @@ def test_when_zeroing_fails_too_the_error_says_so_and_close_still_frees_the_devi
 def test_a_device_lacking_a_channel_or_range_is_refused_before_connecting(
     log: Path, env: dict[str, str], says: str
 ) -> None:
-    error_type, message, exit_code = run(
-        "print(json.dumps(attempt(board)))", {**env, "FAKE_ULDAQ_LOG": str(log)}
-    )
-    assert (error_type, exit_code) == ("BoardOpenError", 2)
+    message = refused_at_open(log, env)
     assert message.startswith(f"uldaq:// (USB-1608GX-2AO serial {SERIAL}) cannot run rig ")
     assert re.search(says, message), message
     assert lines(log) == [f"ulReleaseDaqDevice {SERIAL} -> 0"]  # never connected
@@ -277,13 +283,13 @@ def test_a_device_lacking_a_channel_or_range_is_refused_before_connecting(
 def test_a_failure_while_opening_is_a_board_open_error_and_frees_the_device(
     log: Path, env: dict[str, str], says: str
 ) -> None:
-    error_type, message, exit_code = run(
-        "print(json.dumps(attempt(board)))", {**env, "FAKE_ULDAQ_LOG": str(log)}
-    )
-    assert (error_type, exit_code) == ("BoardOpenError", 2)
+    message = refused_at_open(log, env)
     assert re.search(says, message), message
     calls = lines(log)
-    assert not [c for c in calls if c.startswith(("ulAIn", "ulAOut")) and "0 0.0" not in c]
+    # nothing read, nothing but 0 V written (the zero at open is the last step of opening)
+    zero_only = re.compile(r"ulAOutArray \S+ 0 1 \S+ 0 0\.000000,0\.000000 -> \d+")
+    io = [c for c in calls if c.startswith(("ulAIn", "ulAOut"))]
+    assert all(zero_only.fullmatch(c) for c in io), io
     assert calls[-1] == f"ulReleaseDaqDevice {SERIAL} -> 0"
 
 
