@@ -44,8 +44,16 @@ T = TypeVar("T")
 class MccBoard(BoardBase):
     """A connected MCC device serving one rig; made by `open_board`."""
 
-    def __init__(self, ul: Any, device: Any, caps: DeviceCaps, rig: RigConfig, name: str) -> None:
-        ai_range, ao_range = run_ranges(caps, rig, name)
+    def __init__(
+        self,
+        ul: Any,
+        device: Any,
+        caps: DeviceCaps,
+        rig: RigConfig,
+        name: str,
+        ranges: tuple[str, str],
+    ) -> None:
+        ai_range, ao_range = ranges
         self._ul = ul
         self._device = device
         self._ai = device.get_ai_device()
@@ -137,7 +145,7 @@ class MccBoard(BoardBase):
 
 def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> MccBoard:
     """Find, check and connect the device `url` names, with its outputs at 0 V."""
-    del clock  # the device's own converters pace nothing here; the loop's clock does
+    del clock  # real hardware keeps real time: only the simulator follows the clock
     ul = import_uldaq()
     descriptors = inventory(ul, f"{url.text}: listing the MCC devices")
     chosen = select_device(url, listed(descriptors))
@@ -148,12 +156,12 @@ def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> MccBoard:
         raise board_error(ul, exc, f"{name}: creating the device", opening=True) from exc
     try:
         caps = capabilities(ul, device, chosen)
-        run_ranges(caps, rig, name)  # refuse before connecting to a device that cannot serve
+        ranges = run_ranges(caps, rig, name)  # refused before anything is connected
         try:
             device.connect()
         except Exception as exc:
             raise board_error(ul, exc, f"{name}: connecting", opening=True) from exc
-        board = MccBoard(ul, device, caps, rig, name)
+        board = MccBoard(ul, device, caps, rig, name, ranges)
         try:
             board.zero()
         except BoardError as exc:
