@@ -11,10 +11,12 @@ import warnings
 
 import typer
 
+from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.compare import compare
 from prctl.cli.plan import plan
 from prctl.cli.plot import plot
+from prctl.cli.zero import zero
 
 app = typer.Typer(
     name="prctl",
@@ -25,6 +27,8 @@ app = typer.Typer(
 )
 app.command("plan")(plan)
 app.command("check-config")(check_config)
+app.command("boards")(boards)
+app.command("zero")(zero)
 app.command("plot")(plot)
 app.command("compare")(compare)
 
