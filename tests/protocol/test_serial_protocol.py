@@ -55,65 +55,15 @@ from prctl.boards.serial_protocol import (
     volts_to_code,
 )
 from prctl.errors import BoardError, BoardOpenError, BoardTimeoutError
-
-BRIDGE = Path(__file__).resolve().parents[2] / "hal" / "serial-bridge"
-DOC = BRIDGE / "PROTOCOL.md"
-FIRMWARE = BRIDGE / "firmware"
-
-#: PROTOCOL.md's worked examples, by the names its "# example:" markers give them.
-EXAMPLES: dict[str, str] = {
-    "hello-request": "A5 5A 00 00 01 DC BD",
-    "hello-reply": (
-        "A5 5A 1C 00 81 01 04 02 0A 0C 00 EC 00 14 78 EC 88 13 32 00"
-        " 70 72 63 74 6C 2D 61 76 72 2F 31 2E 30 48 8C"
-    ),
-    "exchange-request": "A5 5A 04 01 02 00 08 FF 0B 2A 1E",
-    "exchange-reply": "A5 5A 0D 01 82 00 02 7A 02 00 02 AE 01 87 D6 12 00 00 E7 EA",
-    "zero-request": "A5 5A 00 02 03 9A 9D",
-    "zero-reply": "A5 5A 01 02 83 00 D2 DF",
-    "exchange-3-request": "A5 5A 04 03 02 FF 0B 00 04 41 BD",
-    "exchange-3-reply": "A5 5A 0D 03 82 00 02 80 02 00 02 AF 01 1A D7 13 00 00 64 23",
-    "exchange-watchdog-request": "A5 5A 04 04 02 FF 0B 00 04 89 FC",
-    "exchange-watchdog-reply": "A5 5A 0D 04 82 00 02 8C 02 00 02 B1 01 BA 5D 15 00 01 D7 F8",
-    "set-watchdog-0-request": "A5 5A 02 05 04 00 00 35 0A",
-    "set-watchdog-0-reply": "A5 5A 02 05 FF 04 04 AA E9",
-    "set-watchdog-request": "A5 5A 02 06 04 64 00 69 38",
-    "set-watchdog-reply": "A5 5A 02 06 84 64 00 52 62",
-    "resync-stream": "5A A5 A5 5A FF A5 5A 00 00 01 DC BD",
-}
-
-AVR_HELLO = HelloReply(
-    version=1,
-    ai_channels=4,
-    ao_channels=2,
-    ai_bits=10,
-    ao_bits=12,
-    ai_range_mv=(-5120, 5120),
-    ao_range_mv=(-5000, 5000),
-    watchdog_ms=50,
-    device_id="prctl-avr/1.0",
+from tests.protocol.serial_examples import (
+    AVR_HELLO,
+    DOC,
+    EXAMPLES,
+    FIRMWARE,
+    ex,
+    ref_crc,
+    ref_frame,
 )
-
-
-def ex(name: str) -> bytes:
-    return bytes.fromhex(EXAMPLES[name])
-
-
-def ref_crc(data: bytes) -> int:
-    """CRC-16/CCITT-FALSE bit by bit, straight from its definition."""
-    crc = 0xFFFF
-    for byte in data:
-        crc ^= byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else (crc << 1)
-            crc &= 0xFFFF
-    return crc
-
-
-def ref_frame(seq: int, msg_type: int, payload: bytes) -> bytes:
-    body = bytes((len(payload), seq, msg_type)) + payload
-    return b"\xa5\x5a" + body + ref_crc(body).to_bytes(2, "big")
-
 
 # ---------------------------------------------------------------------------------
 # CRC
