@@ -1,0 +1,86 @@
+"""The `serial://` board URL: the device path and the link's options, checked before opening.
+
+The reply timeout bounds each round trip of the per-tick exchanges; the backend makes
+two per tick (see `prctl.boards.serialbridge`), so the 3 ms default leaves a 10 ms tick
+4 ms even when both are slow, and a reply later than that is a board fault. A timeout
+over half the period trades that for overruns: a slow reply makes the tick late instead
+of failing the move (for a slow link, or a pty on a loaded machine). The watchdog is
+the device's own: how long it keeps the outputs driven after the host goes quiet.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from prctl.boards.registry import BoardUrl
+from prctl.boards.serial_protocol import MAX_WATCHDOG_MS
+from prctl.config import RigConfig
+from prctl.errors import BoardUrlError, ConfigError
+from prctl.units import cli_quantity
+
+FORM = (
+    "serial:///dev/ttyACM0[?baud=INT][&timeout=TIME][&watchdog=TIME] (a bare time is in "
+    "seconds, or give a unit: timeout=3ms; defaults baud=1000000, timeout=3ms, watchdog=50ms)"
+)
+OPTIONS = frozenset({"baud", "timeout", "watchdog"})
+
+DEFAULT_BAUD = 1_000_000
+DEFAULT_TIMEOUT = "3ms"
+DEFAULT_WATCHDOG = "50ms"
+MAX_TIMEOUT_S = 1.0
+#: A tick may start up to a period late, so two periods can pass between requests.
+WATCHDOG_MIN_PERIODS = 3
+
+
+@dataclass(frozen=True)
+class SerialOptions:
+    device: str
+    baud: int
+    #: the longest wait for one reply to EXCHANGE, ZERO or SET_WATCHDOG (s)
+    timeout_s: float
+    watchdog_ms: int
+
+
+def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
+    """The options of a `serial://` URL; anything wrong is one `BoardUrlError` line."""
+    if not url.path:
+        raise _error(url, "no device path")
+    opts = url.options
+    for key, text in opts.items():
+        if not text:
+            raise _error(url, f"option {key!r} has no value")
+    period = rig.control.period
+    baud_text = opts.get("baud", str(DEFAULT_BAUD))
+    if not baud_text.isdigit() or int(baud_text) == 0:
+        raise _error(url, f"baud must be a whole number of bits per second, got {baud_text!r}")
+    timeout = _seconds(url, "timeout", opts.get("timeout", DEFAULT_TIMEOUT))
+    if not 0 < timeout <= MAX_TIMEOUT_S:
+        raise _error(url, f"timeout {timeout * 1e3:g} ms must be more than 0 and at most 1 s")
+    watchdog = _seconds(url, "watchdog", opts.get("watchdog", DEFAULT_WATCHDOG))
+    watchdog_ms = round(watchdog * 1e3)
+    low_ms = math.ceil(WATCHDOG_MIN_PERIODS * period * 1e3)
+    if abs(watchdog * 1e3 - watchdog_ms) > 1e-6 or not low_ms <= watchdog_ms <= MAX_WATCHDOG_MS:
+        raise _error(
+            url,
+            f"watchdog {watchdog * 1e3:g} ms must be whole milliseconds from {low_ms} "
+            f"({WATCHDOG_MIN_PERIODS} control periods, so it never trips between ticks) to "
+            f"{MAX_WATCHDOG_MS}",
+        )
+    return SerialOptions(
+        device=url.path, baud=int(baud_text), timeout_s=timeout, watchdog_ms=watchdog_ms
+    )
+
+
+def _seconds(url: BoardUrl, key: str, text: str) -> float:
+    try:
+        value = cli_quantity(text, bare_unit="s", si_unit="s", option=key)
+    except ConfigError as exc:
+        raise _error(url, str(exc)) from None
+    if not math.isfinite(value):
+        raise _error(url, f"{key} must be a finite time, got {text!r}")
+    return value
+
+
+def _error(url: BoardUrl, message: str) -> BoardUrlError:
+    return BoardUrlError(f"board URL {url.text!r}: {message}; expected {FORM}")

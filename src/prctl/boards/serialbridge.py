@@ -1,0 +1,254 @@
+"""A microcontroller DAQ on USB serial (`serial://`; hal/serial-bridge/PROTOCOL.md).
+
+Opening: the port (pyserial, imported here only), HELLO (retried while an Arduino boots
+after the port's DTR reset), a check that the bridge fits the rig (`serial_fit`),
+SET_WATCHDOG, then ZERO, so the outputs start at 0 V whatever an earlier host left.
+
+Per tick the loop calls `read_inputs` then `write_outputs`, and the protocol has one
+round trip that does both, EXCHANGE (inputs sampled as it arrives, then its outputs
+applied). Each call makes its own EXCHANGE:
+
+- `read_inputs` re-sends the codes of the last write (a plain read) and returns the
+  inputs it sampled: the A/D values are those of the moment of the call, as on every
+  other backend, and the loop-back channels (0 and 2) show the previous tick's outputs,
+  settled, never one caught mid-step;
+- `write_outputs` sends the new codes; they reach the D/A about 0.45 ms after the
+  request reaches the device. The inputs it sampled on the way are not returned.
+
+That is two round trips per tick (0.76 ms each at 1 Mbaud on the wire and in the
+device, plus USB latency), each bounded by the URL's timeout (3 ms by default, so two
+slow ones still leave the tick 4 ms). The alternative, one EXCHANGE per tick with
+`read_inputs` returning the inputs of the previous write, would hand the loop readings
+most of a period old and loop-back values two ticks behind its record.
+
+Every failure is a board fault: a late or missing reply (`BoardTimeoutError`), a
+corrupted or dropped byte (the CRC or length does not check, so the reply never
+completes: a timeout that counts the discarded bytes), a wrong sequence number, an
+ERROR reply, a reply flag saying the device clamped a code or its watchdog zeroed
+outputs the host had driven (`BoardError`). Before raising, the backend drops its
+input and tries ZERO; the message says whether that worked. A watchdog trip while the
+outputs were already at 0 V changed nothing and is only counted: it is what happens
+when the host idles between the start-pose reads and the move (the operator's
+confirmation), since every EXCHANGE arms the device's watchdog.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs
+from prctl.boards.mcc_errors import UDEV_HINT
+from prctl.boards.serial_fit import check_fit
+from prctl.boards.serial_link import STALL_S, Link, Port
+from prctl.boards.serial_options import FORM, OPTIONS, SerialOptions, parse_serial_options
+from prctl.boards.serial_protocol import (
+    ExchangeRequest,
+    HelloReply,
+    SetWatchdogRequest,
+    Status,
+    ZeroRequest,
+)
+from prctl.errors import BoardError, BoardOpenError
+
+if TYPE_CHECKING:
+    from prctl.boards.registry import BoardUrl
+    from prctl.clock import Clock
+    from prctl.config import RigConfig
+
+__all__ = ["FORM", "OPTIONS", "SerialBridgeBoard", "connect", "open_board"]
+
+#: ZERO attempts after a fault: a reply to the failed request may still be on its way
+#: and fail the first one by its sequence number.
+ZERO_ATTEMPTS = 2
+
+
+@dataclass
+class LinkCounts:
+    """What the link survived without failing (for diagnostics)."""
+
+    #: replies flagging that the device discarded received bytes (a noisy line)
+    rx_discarded: int = 0
+    #: watchdog trips while the outputs were at 0 V (the host idled)
+    idle_trips: int = 0
+
+
+def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> SerialBridgeBoard:
+    """Open, check and zero the bridge `url` names."""
+    del clock  # replies are awaited on the port's time; the loop paces the ticks
+    options = parse_serial_options(url, rig)
+    port = open_port(options, url.text)
+    try:
+        return connect(Link(port, url.text), rig, options)
+    except BaseException:
+        port.close()
+        raise
+
+
+def open_port(options: SerialOptions, name: str) -> Port:
+    import serial
+
+    try:
+        port: Port = serial.serial_for_url(
+            options.device,
+            baudrate=options.baud,
+            timeout=STALL_S,
+            write_timeout=options.timeout_s,
+            exclusive=True,
+        )
+    except (OSError, ValueError) as exc:
+        raise BoardOpenError(f"{name}: {_open_problem(options.device, exc)}") from exc
+    return port
+
+
+def _open_problem(device: str, exc: OSError | ValueError) -> str:
+    code = getattr(exc, "errno", None)
+    if code in (errno.ENOENT, errno.ENODEV, errno.ENXIO):
+        return f"no device {device}: plug the bridge in, or pick a port `prctl boards` lists"
+    if code in (errno.EACCES, errno.EPERM):
+        return f"no permission to open {device}: {UDEV_HINT}"
+    if code in (errno.EAGAIN, errno.EBUSY):
+        return (
+            f"{device} is held by another program (the prctl service? systemctl stop "
+            "'prctl@*'; a serial monitor?)"
+        )
+    return f"cannot open {device} as a serial port: {exc}"
+
+
+def connect(link: Link, rig: RigConfig, options: SerialOptions) -> SerialBridgeBoard:
+    """HELLO, fit check, SET_WATCHDOG and ZERO on an open link; `BoardOpenError` if not."""
+    try:
+        hello = link.hello()
+        check_fit(hello, rig, link.name)
+        set_to = link.request(
+            link.session.start(SetWatchdogRequest(options.watchdog_ms)), options.timeout_s
+        )
+        if set_to.timeout_ms != options.watchdog_ms:
+            raise BoardError(
+                f"{link.name}: asked for a {options.watchdog_ms} ms watchdog, the device "
+                f"set {set_to.timeout_ms} ms"
+            )
+        board = SerialBridgeBoard(link, hello, rig, options)
+        board.zero()
+    except BoardOpenError:
+        raise
+    except BoardError as exc:
+        raise BoardOpenError(f"opening: {exc}", code=exc.code) from exc
+    return board
+
+
+class SerialBridgeBoard(BoardBase):
+    """A serial bridge serving one rig; made by `open_board` (see the module's docstring)."""
+
+    def __init__(
+        self, link: Link, hello: HelloReply, rig: RigConfig, options: SerialOptions
+    ) -> None:
+        self._link = link
+        self._hello = hello
+        self._timeout = options.timeout_s
+        self._ai = rig.daq.channels.ai
+        self._ao = rig.daq.channels.ao
+        self._ao_limits = rig.daq.ao_range
+        self._zero_codes = (hello.ao_zero_code,) * hello.ao_channels
+        #: what the device puts out, as far as the host knows
+        self._codes = self._zero_codes
+        self.counts = LinkCounts()
+        self._info = BoardInfo(
+            backend="serial",
+            product=hello.device_id,
+            serial=options.device,
+            ai_channels=len(self._ai),
+            ao_channels=len(self._ao),
+            ai_range_v=hello.ai_range_v,
+            ao_range_v=hello.ao_range_v,
+            ai_bits=hello.ai_bits,
+            ao_bits=hello.ao_bits,
+        )
+
+    @property
+    def info(self) -> BoardInfo:
+        return self._info
+
+    @property
+    def hello(self) -> HelloReply:
+        return self._hello
+
+    def read_inputs(self) -> Inputs:
+        self._ensure_open()
+        volts = self._exchange(self._codes)
+        v0, v1, v2, v3 = (volts[ch] for ch in self._ai)
+        return (v0, v1, v2, v3)
+
+    def write_outputs(self, ao0_v: float, ao1_v: float) -> None:
+        self._ensure_open()
+        try:
+            volts = clamp_outputs(ao0_v, ao1_v, self._ao_limits)
+        except BoardError as exc:
+            raise self._fault(exc) from None
+        channel_volts = [0.0] * self._hello.ao_channels
+        for channel, value in zip(self._ao, volts, strict=True):
+            channel_volts[channel] = value
+        codes = self._hello.ao_codes(channel_volts)
+        self._exchange(codes)
+        self._codes = codes
+
+    def zero(self) -> None:
+        """ZERO; a watchdog trip it reports is counted (the outputs are at 0 V either way)."""
+        self._ensure_open()
+        error = self._try_zero()
+        if error is not None:
+            raise type(error)(f"zeroing the outputs failed: {error}", code=error.code)
+
+    def _try_zero(self) -> BoardError | None:
+        """None once a ZERO was acknowledged, else the last attempt's error."""
+        error: BoardError | None = None
+        for _ in range(ZERO_ATTEMPTS):
+            try:
+                reply = self._link.request(self._link.session.start(ZeroRequest()), self._timeout)
+            except BoardError as exc:
+                error = exc
+                continue
+            self._codes = self._zero_codes
+            self._count(reply.status)
+            return None
+        return error
+
+    def _exchange(self, codes: tuple[int, ...]) -> tuple[float, ...]:
+        """One EXCHANGE: the volts on every A/D channel of the device, sampled as it arrived."""
+        try:
+            reply = self._link.request(
+                self._link.session.start(ExchangeRequest(codes)), self._timeout
+            )
+        except BoardError as exc:
+            raise self._zeroed(exc) from exc
+        status = self._count(reply.status)
+        if Status.WATCHDOG_TRIPPED in status and self._codes == self._zero_codes:
+            self.counts.idle_trips += 1
+            status &= ~Status.WATCHDOG_TRIPPED
+        try:
+            replace(reply, status=status).raise_for_status()
+            return self._hello.ai_volts(reply.ai_codes)
+        except BoardError as exc:
+            raise self._fault(exc) from exc
+
+    def _count(self, status: Status) -> Status:
+        if Status.RX_DISCARDED in status:
+            self.counts.rx_discarded += 1
+        return status
+
+    def _fault(self, error: BoardError) -> BoardError:
+        """A fault found here rather than by the link: named, and raised zeroed."""
+        return self._zeroed(self._link.named(error))
+
+    def _zeroed(self, error: BoardError) -> BoardError:
+        """`error` once the input was dropped and ZERO tried, saying whether it worked."""
+        with contextlib.suppress(BoardError):  # a port that cannot drop input fails ZERO too
+            self._link.resync()
+        failed = self._try_zero()
+        note = "outputs zeroed" if failed is None else f"zeroing the outputs failed too ({failed})"
+        return type(error)(f"{error}; {note}", code=error.code)
+
+    def _release(self) -> None:
+        self._link.close()
