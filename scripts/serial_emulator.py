@@ -1,0 +1,59 @@
+"""A serial-bridge device on a pseudo-terminal, the simulated rig behind it.
+
+Prints the pty's path, then answers until interrupted:
+
+    python scripts/serial_emulator.py --rig prototype &
+    prctl run --rig prototype --x 0.1378 --y 0.1378 --board serial:///dev/pts/N --yes
+
+The plant follows the real clock, the only time line two processes share (see
+prctl.boards.serial_emulator).
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from types import FrameType
+
+from prctl.boards.serial_emulator import SerialEmulator
+from prctl.clock import MonotonicClock
+from prctl.config import load_rig
+from prctl.errors import PrctlError
+
+
+def _stop(_signum: int, _frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--rig", required=True, help="a shipped rig name or a rig TOML path")
+    parser.add_argument("--plant", help="a plant overlay (configs/plants/ name or a path)")
+    parser.add_argument(
+        "--sim",
+        default="sim://",
+        help="the simulated board behind the converters, e.g. sim://?noise=0.001&seed=2",
+    )
+    args = parser.parse_args()
+    sim_url = args.sim
+    if args.plant:
+        sim_url += ("&" if "?" in sim_url else "?") + f"plant={args.plant}"
+    try:
+        emulator = SerialEmulator(load_rig(args.rig), MonotonicClock(), sim_url)
+    except PrctlError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    signal.signal(signal.SIGTERM, _stop)
+    print(emulator.path, flush=True)
+    try:
+        emulator.serve()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        emulator.stop()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
