@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 from prctl.boards.registry import BoardUrl
 from prctl.boards.serial_protocol import MAX_WATCHDOG_MS
+from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig
-from prctl.errors import BoardUrlError, ConfigError
-from prctl.units import cli_quantity
+from prctl.errors import BoardUrlError
 
 FORM = (
     "serial:///dev/ttyACM0[?baud=INT][&timeout=TIME][&watchdog=TIME] (a bare time is in "
@@ -46,10 +46,8 @@ def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
     """The options of a `serial://` URL; anything wrong is one `BoardUrlError` line."""
     if not url.path:
         raise _error(url, "no device path")
+    require_values(url, FORM)
     opts = url.options
-    for key, text in opts.items():
-        if not text:
-            raise _error(url, f"option {key!r} has no value")
     period = rig.control.period
     baud_text = opts.get("baud", str(DEFAULT_BAUD))
     if not baud_text.isdigit() or int(baud_text) == 0:
@@ -73,14 +71,8 @@ def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
 
 
 def _seconds(url: BoardUrl, key: str, text: str) -> float:
-    try:
-        value = cli_quantity(text, bare_unit="s", si_unit="s", option=key)
-    except ConfigError as exc:
-        raise _error(url, str(exc)) from None
-    if not math.isfinite(value):
-        raise _error(url, f"{key} must be a finite time, got {text!r}")
-    return value
+    return quantity(url, key, text, bare_unit="s", si_unit="s", form=FORM)
 
 
 def _error(url: BoardUrl, message: str) -> BoardUrlError:
-    return BoardUrlError(f"board URL {url.text!r}: {message}; expected {FORM}")
+    return option_error(url, message, FORM)

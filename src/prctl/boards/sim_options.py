@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal, cast, get_args
 
 from prctl.boards.registry import BoardUrl
+from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig, with_plant
 from prctl.errors import BoardUrlError, ConfigError
 from prctl.planner import Pose
-from prctl.units import cli_quantity
 
 FaultKind = Literal["ai-error", "ao-error", "stuck-pot", "runaway", "stall"]
 FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
@@ -42,10 +41,8 @@ def parse_sim_options(url: BoardUrl, rig: RigConfig) -> SimOptions:
     """The options of a `sim://` URL; anything wrong is one `BoardUrlError` line."""
     if url.path:
         raise _error(url, f"sim:// takes no path, got {url.path!r}")
+    require_values(url, FORM)
     opts = url.options
-    for key, text in opts.items():
-        if not text:
-            raise _error(url, f"option {key!r} has no value")
     seed = _seed(url, opts.get("seed", "0"))
     noise = _quantity(url, "noise", opts.get("noise", "0"), "V", "V")
     if noise < 0:
@@ -102,14 +99,8 @@ def _seed(url: BoardUrl, text: str) -> int:
 
 
 def _quantity(url: BoardUrl, key: str, text: str, bare_unit: str, si_unit: str) -> float:
-    try:
-        value = cli_quantity(text, bare_unit=bare_unit, si_unit=si_unit, option=key)
-    except ConfigError as exc:
-        raise _error(url, str(exc)) from None
-    if not math.isfinite(value):
-        raise _error(url, f"{key} must be a finite number, got {text!r}")
-    return value
+    return quantity(url, key, text, bare_unit=bare_unit, si_unit=si_unit, form=FORM)
 
 
 def _error(url: BoardUrl, message: str) -> BoardUrlError:
-    return BoardUrlError(f"board URL {url.text!r}: {message}; expected {FORM}")
+    return option_error(url, message, FORM)
