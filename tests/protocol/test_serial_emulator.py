@@ -20,7 +20,7 @@ from prctl.boards.serialbridge import SerialBridgeBoard
 from prctl.boards.sim import SimBoard
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig
-from prctl.errors import BoardError, BoardUrlError
+from prctl.errors import BoardError, BoardOpenError, BoardUrlError
 from tests.protocol.serial_examples import ex, ref_frame
 
 LSB = 10.0 / 4096
@@ -194,3 +194,23 @@ def test_a_stale_frame_on_the_line_is_a_fault_that_zeroes(
     with pytest.raises(BoardError, match=r"sequence 0.*outputs zeroed"):
         board.read_inputs()
     assert emulator.outputs == (0.0, 0.0)
+
+
+def test_a_second_host_is_refused_while_one_holds_the_port(
+    board: SerialBridgeBoard, emulator: SerialEmulator, clock: VirtualClock
+) -> None:
+    with pytest.raises(BoardOpenError, match="held by another program"):
+        open_board(f"serial://{emulator.path}", prototype(), clock)
+    board.read_inputs()  # the first one is unharmed
+
+
+def test_an_unplugged_bridge_is_a_fault(clock: VirtualClock) -> None:
+    emulator = SerialEmulator(prototype(), clock).start()
+    board = open_board(f"serial://{emulator.path}{SLACK}", prototype(), clock)
+    emulator.stop()  # its end of the pty is gone, as a bridge pulled from USB
+    with pytest.raises(BoardError, match=r"still plugged in.*zeroing the outputs failed too"):
+        board.read_inputs()
+    with pytest.raises(BoardError, match="zeroing the outputs failed"):
+        board.close()
+    with pytest.raises(BoardError, match="closed"):
+        board.read_inputs()

@@ -12,6 +12,7 @@ Deadlines are on the port's own time (`time.monotonic`), whatever clock the loop
 from __future__ import annotations
 
 import contextlib
+import termios
 import time
 from collections.abc import Callable
 from typing import Protocol, TypeVar
@@ -32,6 +33,10 @@ STALL_S = INTER_BYTE_TIMEOUT_MS / 1000
 #: Opening the port resets an Arduino (DTR); its bootloader runs for 0.5 to 2 s first.
 HELLO_ATTEMPT_S = 0.2
 HELLO_BUDGET_S = 3.0
+
+#: what a failing port raises: serial.SerialException is an OSError, but pyserial lets
+#: termios.error through from some calls (tcflush on a vanished device)
+PORT_ERRORS = (OSError, termios.error)
 
 R = TypeVar("R", bound=HelloReply | ExchangeReply | ZeroReply | SetWatchdogReply)
 
@@ -94,8 +99,8 @@ class Link:
         """Forget whatever was received: the next request starts on a clean stream."""
         try:
             self.port.reset_input_buffer()
-        except OSError as exc:
-            raise BoardError(f"{self.name}: dropping the input failed: {exc}") from exc
+        except PORT_ERRORS as exc:
+            raise BoardError(f"{self.name}: dropping the input: {exc}") from exc
         finally:
             self.session.resync()
 
@@ -109,8 +114,8 @@ class Link:
     def _write(self, data: bytes) -> None:
         try:
             self.port.write(data)
-        except OSError as exc:  # serial.SerialException is an OSError
-            raise BoardError(f"{self.name}: write failed: {exc}; is it still plugged in?") from exc
+        except PORT_ERRORS as exc:
+            raise BoardError(f"{self.name}: writing: {exc}; is it still plugged in?") from exc
 
     def _read(self, timeout_s: float) -> bytes:
         port = self.port
@@ -118,8 +123,8 @@ class Link:
             if port.timeout != timeout_s:
                 port.timeout = timeout_s
             return port.read(max(port.in_waiting, 1))
-        except OSError as exc:
-            raise BoardError(f"{self.name}: read failed: {exc}; is it still plugged in?") from exc
+        except PORT_ERRORS as exc:
+            raise BoardError(f"{self.name}: reading: {exc}; is it still plugged in?") from exc
 
     def _await(self, pending: Pending[R], timeout_s: float) -> R:
         deadline = self.now() + timeout_s

@@ -135,7 +135,7 @@ def connect(link: Link, rig: RigConfig, options: SerialOptions) -> SerialBridgeB
     except BoardOpenError:
         raise
     except BoardError as exc:
-        raise BoardOpenError(f"opening: {exc}", code=exc.code) from exc
+        raise BoardOpenError(f"{exc} (while opening; nothing moved)", code=exc.code) from exc
     return board
 
 
