@@ -18,10 +18,11 @@ from prctl.boards.serial_emulator import SerialEmulator, rig_hello
 from prctl.boards.serial_protocol import HelloReply
 from prctl.boards.serialbridge import SerialBridgeBoard
 from prctl.boards.sim import SimBoard
-from prctl.clock import VirtualClock
+from prctl.clock import MonotonicClock, VirtualClock
 from prctl.config import RigConfig, load_rig
 from prctl.errors import BoardError, BoardOpenError, BoardUrlError
 from tests.protocol.serial_examples import ex, ref_frame
+from tests.unit.cli import prctl
 
 LSB = 10.0 / 4096
 #: pty round trips on a loaded machine can take tens of ms; nothing here measures them
@@ -214,3 +215,17 @@ def test_an_unplugged_bridge_is_a_fault(clock: VirtualClock) -> None:
         board.close()
     with pytest.raises(BoardError, match="closed"):
         board.read_inputs()
+
+
+def test_prctl_zero_zeroes_a_bridge_left_driven() -> None:
+    """The service's stop hook, on a bridge whose outputs an earlier host left driven."""
+    with SerialEmulator(prototype(), MonotonicClock()) as emulator:
+        port = serial.serial_for_url(emulator.path, baudrate=1_000_000, timeout=2.0)
+        ask(port, ref_frame(0, 0x02, bytes.fromhex("FF 0B 00 04")), 20)  # +2.5 V, -2.5 V
+        port.close()
+        assert emulator.outputs == pytest.approx((2.5, -2.5), abs=LSB)
+        result = prctl("zero", "--board", f"serial://{emulator.path}{SLACK}")
+        assert result.returncode == 0, result.stderr
+        assert "every D/A output at 0 V" in result.stdout
+        assert emulator.outputs == (0.0, 0.0)
+        assert emulator.answered["ZeroRequest"] == 2  # at open and at close
