@@ -79,3 +79,9 @@ class SafetyError(PrctlError, RuntimeError):
 
 class ServiceError(PrctlError, RuntimeError):
     """The service could not be reached or refused the request."""
+
+
+class MoveCancelledError(PrctlError):
+    """The operator declined or stopped the move before anything moved."""
+
+    exit_code = 130
