@@ -13,6 +13,7 @@ import typer
 
 from prctl.cli.check_config import check_config
 from prctl.cli.plan import plan
+from prctl.cli.run import run
 
 app = typer.Typer(
     name="prctl",
@@ -23,6 +24,7 @@ app = typer.Typer(
 )
 app.command("plan")(plan)
 app.command("check-config")(check_config)
+app.command("run")(run)
 
 EXIT_INTERRUPTED = 130
 

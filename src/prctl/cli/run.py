@@ -1,0 +1,118 @@
+"""`prctl run`: one move with a live view; prints the run directory."""
+
+from __future__ import annotations
+
+import sys
+from contextlib import ExitStack
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from prctl.cli import options
+
+if TYPE_CHECKING:
+    from prctl.runner import PlannedMove
+
+MODES = ("feedforward", "pid")
+
+
+def run(
+    rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
+    x: Annotated[str, typer.Option("--x", help="picture point x; " + options.LENGTH_HELP)],
+    y: Annotated[str, typer.Option("--y", help="picture point y; " + options.LENGTH_HELP)],
+    board: Annotated[
+        str | None, typer.Option("--board", help="board URL (default: the rig's board)")
+    ] = None,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="start without asking for confirmation")
+    ] = False,
+    virtual_time: Annotated[
+        bool,
+        typer.Option("--virtual-time", help="simulated time, as fast as it runs (sim:// only)"),
+    ] = False,
+    runs_dir: Annotated[
+        Path, typer.Option("--runs-dir", help="where run directories are made")
+    ] = Path("runs"),
+    mode: Annotated[
+        str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
+    ] = "feedforward",
+    rt_priority: Annotated[
+        int | None,
+        typer.Option("--rt-priority", help="SCHED_FIFO priority and mlockall for the loop"),
+    ] = None,
+    move_time: Annotated[
+        str | None,
+        typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
+    ] = None,
+) -> None:
+    """Run one move (SPEC.md §7): exit 0 done, 1 aborted or failed, 2 bad input, 130 SIGINT."""
+    from prctl.boards.registry import open_board, parse_board_url
+    from prctl.clock import MonotonicClock, VirtualClock
+    from prctl.errors import ConfigError
+    from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
+    from prctl.runner.rt import check_priority
+    from prctl.runner.view import LiveView, summary_lines
+
+    config = options.rig(rig)
+    target = Target(options.length(x, "--x"), options.length(y, "--y"))
+    duration = None if move_time is None else options.duration(move_time, "--move-time")
+    if mode not in MODES:
+        raise ConfigError(f"unknown mode {mode!r}; choose feedforward or pid", key="--mode")
+    if rt_priority is not None and (why := check_priority(rt_priority)) is not None:
+        raise ConfigError(f"{rt_priority} is not a valid priority: {why}", key="--rt-priority")
+    url = parse_board_url(board or config.board)
+    if virtual_time and url.scheme != "sim":
+        raise ConfigError(
+            f"simulated time drives only the simulator, not {url.scheme}://; drop "
+            "--virtual-time or use --board sim://",
+            key="--virtual-time",
+        )
+    if not yes and not sys.stdin.isatty():
+        raise ConfigError(
+            "stdin is not a terminal, so the move cannot be confirmed; pass --yes to start "
+            "it without asking",
+            key="--yes",
+        )
+    clock = VirtualClock() if virtual_time else MonotonicClock()
+    abort = AbortRequest()
+    view = LiveView(sys.stdout, interactive=sys.stdout.isatty())
+
+    with ExitStack() as during_move:
+
+        def confirm(planned: PlannedMove) -> bool:
+            typer.echo(_plan_text(planned))
+            if not yes and not typer.confirm("start the move?", default=False):
+                return False
+            # From here on SIGINT and SIGTERM stop the loop at a tick boundary.
+            during_move.enter_context(abort_on_signals(abort))
+            during_move.enter_context(view)
+            return True
+
+        typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
+        with open_board(url, config, clock) as device:
+            move_options = MoveOptions(
+                mode="pid" if mode == "pid" else "feedforward",
+                move_time=duration,
+                rt_priority=rt_priority,
+                runs_dir=runs_dir,
+                board_url=url.text,
+                confirm=confirm,
+            )
+            result = run_move(
+                config, device, clock, target, move_options, abort=abort, progress=view.update
+            )
+    for line in summary_lines(result.meta):
+        typer.echo(line)
+    typer.echo(str(result.run_dir))
+    raise typer.Exit(result.exit_code)
+
+
+def _plan_text(planned: PlannedMove) -> str:
+    tr = planned.table.trajectory
+    start = planned.start.pose
+    return (
+        f"start: theta {start.theta:+.5f} rad, xoa {start.xoa:.5f} m; planned: theta "
+        f"{tr.theta[-1]:+.5f} rad, xoa {tr.xoa[-1]:.5f} m in {tr.t[-1]:.2f} s "
+        f"({tr.ticks} ticks, {planned.table.clipped} D/A samples clipped), mode {planned.mode}"
+    )

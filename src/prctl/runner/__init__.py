@@ -1,0 +1,19 @@
+"""The 100 Hz real-time runner: one move, its safety checks and its record (SPEC.md §7–§9).
+
+Use `run_move` from the command line or a service thread alike; see `prctl.runner.move`.
+"""
+
+from prctl.runner.abort import AbortRequest, abort_on_signals
+from prctl.runner.move import MoveOptions, PlannedMove, RunResult, Target, run_move
+from prctl.runner.progress import Progress
+
+__all__ = [
+    "AbortRequest",
+    "MoveOptions",
+    "PlannedMove",
+    "Progress",
+    "RunResult",
+    "Target",
+    "abort_on_signals",
+    "run_move",
+]

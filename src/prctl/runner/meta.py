@@ -1,0 +1,131 @@
+"""The contents of `meta.json` (SPEC.md §8, §9): SI values, unit-suffixed names, nested keys."""
+
+from __future__ import annotations
+
+import platform
+import sys
+from dataclasses import asdict
+from datetime import datetime
+from typing import Any
+
+import numpy as np
+
+import prctl
+from prctl.boards.base import Board
+from prctl.clock import Clock
+from prctl.config import RigConfig
+from prctl.inverse_model import CommandTable
+from prctl.runner.buffer import COLUMNS
+from prctl.runner.control import PHASES, Mode
+from prctl.runner.outcome import PictureError
+from prctl.runner.start import StartPose
+
+Meta = dict[str, Any]
+
+
+def now_iso() -> str:
+    return datetime.now().astimezone().isoformat(timespec="milliseconds")
+
+
+def software() -> dict[str, str]:
+    return {
+        "prctl": prctl.__version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "platform": sys.platform,
+    }
+
+
+def initial_meta(
+    *,
+    rig: RigConfig,
+    board: Board,
+    board_url: str,
+    clock: Clock,
+    target: tuple[float, float],
+    start: StartPose,
+    table: CommandTable,
+    mode: Mode,
+    settle_ticks: int,
+) -> Meta:
+    """Everything known before the loop starts; `status` is `running`."""
+    tr = table.trajectory
+    meta: Meta = {
+        "status": "running",
+        "reason": "",
+        "mode": mode,
+        "rig": rig.name,
+        "rig_source": rig.source,
+        "board": board_url,
+        "board_info": asdict(board.info),
+        "config": rig.raw,
+        "target": {"x_m": target[0], "y_m": target[1]},
+        "start": {
+            "theta_rad": start.pose.theta,
+            "xoa_m": start.pose.xoa,
+            "theta_pot_v": start.theta_volts,
+            "xoa_pot_v": start.xoa_volts,
+            "samples": start.samples,
+        },
+        "planned": {
+            "theta_rad": float(tr.theta[-1]),
+            "xoa_m": float(tr.xoa[-1]),
+            "move_time_s": float(tr.t[-1]),
+            "table_ticks": tr.ticks,
+            "table_clipped": {"theta": table.theta.clipped, "xoa": table.xoa.clipped},
+        },
+        "final": None,
+        "error_pu": {"x": None, "y": None},
+        "timing": {
+            "period_s": rig.control.period,
+            "ticks": 0,
+            "table_ticks": tr.ticks,
+            "settle_ticks": settle_ticks,
+            "clock": type(clock).__name__,
+            "max_overruns_in_row": rig.control.max_overruns_in_row,
+        },
+        "clipped_samples": {"theta": 0, "xoa": 0, "total": 0},
+        "outputs_zeroed": False,
+        "samples": {"file": "samples.csv", "columns": list(COLUMNS), "phases": list(PHASES)},
+        "software": software(),
+        "times": {"started": now_iso(), "ended": None},
+    }
+    if mode == "pid":
+        meta["pid"] = {
+            "theta": rig.theta.pid.model_dump() | {"units": "V/rad, V/(rad*s), V*s/rad"},
+            "xoa": rig.xoa.pid.model_dump() | {"units": "V/m, V/(m*s), V*s/m"},
+        }
+    return meta
+
+
+def final_meta(
+    meta: Meta,
+    *,
+    status: str,
+    reason: str,
+    final: tuple[float, float, int] | None,
+    reached: dict[str, float | None],
+    error: PictureError | None,
+    timing: dict[str, Any],
+    clipped: tuple[int, int],
+    rt: dict[str, Any],
+    outputs_zeroed: bool,
+    problems: list[str],
+) -> Meta:
+    """The record at the end: `meta` with the outcome filled in (a new dict)."""
+    done = dict(meta)
+    done["status"] = status
+    done["reason"] = reason
+    if final is not None:
+        theta, xoa, samples = final
+        done["final"] = {"theta_rad": theta, "xoa_m": xoa, "samples": samples}
+    done["reached"] = reached
+    if error is not None:
+        done["error_pu"] = {"x": error.x, "y": error.y}
+    done["timing"] = meta["timing"] | timing
+    done["clipped_samples"] = {"theta": clipped[0], "xoa": clipped[1], "total": sum(clipped)}
+    done["rt"] = rt
+    done["outputs_zeroed"] = outputs_zeroed
+    done["problems"] = problems
+    done["times"] = meta["times"] | {"ended": now_iso()}
+    return done

@@ -1,0 +1,54 @@
+"""What a move achieved: the final pose, the picture's error per unit, each axis's progress."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from prctl.config import RigConfig
+from prctl.planner import Pose
+from prctl.runner import buffer as col
+
+#: settle samples averaged for the final pose (0.1 s at 100 Hz)
+FINAL_SAMPLES = 10
+
+
+@dataclass(frozen=True)
+class PictureError:
+    """The picture point's error per unit (SPEC.md §7.6); None where the target is 0."""
+
+    x: float | None
+    y: float | None
+
+
+def picture_error(rig: RigConfig, x: float, y: float, final: Pose) -> PictureError:
+    """err_x = (x − (x_c − X_final))/x, err_y = (y − (−Y_final))/y."""
+    l1 = rig.geometry.l1
+    x_final = final.xoa + l1 * math.cos(final.theta)
+    y_final = l1 * math.sin(final.theta)
+    reached_x = rig.geometry.x_camera - x_final
+    reached_y = -y_final
+    return PictureError(
+        x=None if x == 0 else (x - reached_x) / x,
+        y=None if y == 0 else (y - reached_y) / y,
+    )
+
+
+def final_pose(rows: NDArray[np.float64], n: int = FINAL_SAMPLES) -> tuple[Pose, int] | None:
+    """The mean joints of the last `n` recorded ticks, and how many were averaged."""
+    last = rows[np.isfinite(rows[:, col.THETA]) & np.isfinite(rows[:, col.XOA])][-n:]
+    if last.shape[0] == 0:
+        return None
+    pose = Pose(theta=float(last[:, col.THETA].mean()), xoa=float(last[:, col.XOA].mean()))
+    return pose, int(last.shape[0])
+
+
+def reached(start: float, planned_end: float, final: float, resolution: float) -> float | None:
+    """The fraction of the planned joint travel covered; None for a move below `resolution`."""
+    planned = planned_end - start
+    if abs(planned) < resolution:
+        return None
+    return (final - start) / planned

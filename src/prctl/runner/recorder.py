@@ -1,0 +1,131 @@
+"""The run directory on disk while a move runs (SPEC.md §8), losing at most a second.
+
+`meta.json` is always whole: written to a temporary file, fsynced and renamed over the
+old one. `samples.csv` grows from a writer thread that, about every half second, appends
+the rows the loop has published since (one `write` a batch, then fsync): the loop never
+waits on the disk, and a killed process leaves every row older than the last batch.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import threading
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from prctl.runner.buffer import COLUMNS, PHASE, K, SampleBuffer
+from prctl.runner.control import PHASES
+
+WRITE_INTERVAL_S = 0.5
+
+
+def create_run_dir(runs_dir: Path, rig_name: str, when: datetime) -> Path:
+    """A new, unique `YYYYmmdd-HHMMSS-<rig>` directory under `runs_dir`."""
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    rig = re.sub(r"[^A-Za-z0-9_.-]+", "_", rig_name) or "rig"
+    base = f"{when:%Y%m%d-%H%M%S}-{rig}"
+    n = 1
+    while True:
+        path = runs_dir / (base if n == 1 else f"{base}-{n}")
+        try:
+            path.mkdir()
+        except FileExistsError:
+            n += 1
+            continue
+        return path
+
+
+def _fsync_dir(directory: Path) -> None:
+    fd = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _finite(value: Any) -> Any:
+    """JSON has no NaN: a value that is not a finite number is written as null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
+def write_json_atomic(path: Path, doc: dict[str, Any]) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("w") as fh:
+        json.dump(_finite(doc), fh, indent=2, allow_nan=False)
+        fh.write("\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+    tmp.replace(path)
+    _fsync_dir(path.parent)
+
+
+def format_rows(rows: list[list[float]]) -> str:
+    lines = []
+    for row in rows:
+        cells = [f"{v:.10g}" for v in row]
+        cells[K] = str(int(row[K]))
+        cells[PHASE] = PHASES[int(row[PHASE])]
+        lines.append(",".join(cells))
+    return "".join(line + "\n" for line in lines)
+
+
+class SampleWriter:
+    """Appends the buffer's published rows to `samples.csv` from its own thread."""
+
+    def __init__(self, path: Path, buffer: SampleBuffer, interval: float = WRITE_INTERVAL_S):
+        self.path = path
+        self.buffer = buffer
+        self.interval = interval
+        self.written = 0
+        self.error: str | None = None
+        self._stop = threading.Event()
+        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
+        self._append(",".join(COLUMNS) + "\n")
+        self._thread = threading.Thread(target=self._run, name="prctl-samples", daemon=True)
+
+    def start(self) -> SampleWriter:
+        self._thread.start()
+        return self
+
+    def _append(self, text: str) -> None:
+        data = text.encode()
+        while data:
+            data = data[os.write(self._fd, data) :]
+        os.fsync(self._fd)
+
+    def drain(self) -> None:
+        """Write every published row not yet on disk."""
+        count = self.buffer.count
+        if count <= self.written or self.error is not None:
+            return
+        rows = self.buffer.data[self.written : count].tolist()
+        try:
+            self._append(format_rows(rows))
+        except OSError as exc:
+            # The move goes on (stopping it would not save the record either); the
+            # error is reported in meta.json.
+            self.error = f"writing {self.path.name}: {exc.strerror}"
+            return
+        self.written = count
+
+    def _run(self) -> None:
+        while not self._stop.wait(self.interval):
+            self.drain()
+
+    def close(self) -> None:
+        """Stop the thread, write the rest, close the file."""
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()
+        self.drain()
+        os.close(self._fd)
