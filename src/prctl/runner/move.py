@@ -34,7 +34,7 @@ from prctl.runner.loop import FixedRateLoop
 from prctl.runner.meta import Meta, final_meta, initial_meta
 from prctl.runner.outcome import final_pose, picture_error, reached
 from prctl.runner.progress import Progress, ProgressCallback
-from prctl.runner.recorder import SampleWriter, create_run_dir, write_json_atomic
+from prctl.runner.recorder import SampleWriter, create_run_dir, json_ready, write_json_atomic
 from prctl.runner.rt import RtReport, realtime
 from prctl.runner.safety import SafetyMonitor
 from prctl.runner.sensors import ai_lsb
@@ -175,7 +175,9 @@ def _play(
             outcome.stop("failed", f"the outputs could not be zeroed: {zero_error}")
     if writer.error is not None:
         outcome.problems.append(writer.error)
-    done = _finish(rig, planned, meta, samples, loop, tick, rt, outcome, zero_error is None)
+    done = json_ready(
+        _finish(rig, planned, meta, samples, loop, tick, rt, outcome, zero_error is None)
+    )
     write_legacy_inputs(run_dir / "legacy", _played_inputs(samples))
     write_json_atomic(run_dir / "meta.json", done)
     notify(Progress("done", run_dir=str(run_dir), status=outcome.status))
@@ -249,7 +251,7 @@ def _finish(
         error = picture_error(rig, target.x_m, target.y_m, pose)
         progress = _reached(rig, start, Pose(float(tr.theta[-1]), float(tr.xoa[-1])), pose)
     timing = {
-        "ticks": loop.ticks_run,
+        "ticks": samples.count,
         "overruns": loop.overruns,
         "skipped_periods": loop.skipped,
         **timing_figures(rows),

@@ -47,21 +47,21 @@ def _fsync_dir(directory: Path) -> None:
         os.close(fd)
 
 
-def _finite(value: Any) -> Any:
-    """JSON has no NaN: a value that is not a finite number is written as null."""
+def json_ready(value: Any) -> Any:
+    """`value` as it reads back from JSON: tuples as lists, NaN and infinities as null."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
+        return {k: json_ready(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
+        return [json_ready(v) for v in value]
     return value
 
 
 def write_json_atomic(path: Path, doc: dict[str, Any]) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     with tmp.open("w") as fh:
-        json.dump(_finite(doc), fh, indent=2, allow_nan=False)
+        json.dump(json_ready(doc), fh, indent=2, allow_nan=False)
         fh.write("\n")
         fh.flush()
         os.fsync(fh.fileno())

@@ -1,0 +1,93 @@
+"""Running `prctl run` on the simulator as an operator does, and reading its record back."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tests.unit.cli import prctl
+
+INCH = 0.0254
+
+
+def run_cli(
+    runs: Path, *args: str, rig: str = "prototype", x: str = "0.1378", y: str = "0.1378"
+) -> tuple[subprocess.CompletedProcess[str], Path | None]:
+    """`prctl run ... --yes --runs-dir RUNS`; the run directory it printed last, if any."""
+    result = prctl("run", "--rig", rig, "--x", x, "--y", y, "--yes", "--runs-dir", runs, *args)
+    lines = result.stdout.strip().splitlines()
+    run_dir = Path(lines[-1]) if lines and Path(lines[-1]).is_dir() else None
+    return result, run_dir
+
+
+def meta(run_dir: Path) -> dict[str, Any]:
+    doc: dict[str, Any] = json.loads((run_dir / "meta.json").read_text())
+    return doc
+
+
+def samples(run_dir: Path) -> dict[str, NDArray[Any]]:
+    """samples.csv by column; every line must have the header's number of fields."""
+    lines = (run_dir / "samples.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    rows = [line.split(",") for line in lines[1:]]
+    assert all(len(row) == len(header) for row in rows)
+    return {
+        name: np.array([row[i] for row in rows], dtype=str if name == "phase" else float)
+        for i, name in enumerate(header)
+    }
+
+
+class LiveRun:
+    """`prctl run` in real time as a child process, to signal or kill mid-move."""
+
+    def __init__(self, runs: Path, *args: str) -> None:
+        self.runs = runs
+        self.process = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "prctl",
+                "run",
+                "--rig",
+                "prototype",
+                "--x",
+                "0.1378",
+                "--y",
+                "0.1378",
+                "--yes",
+                "--runs-dir",
+                str(runs),
+                *args,
+            ],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+
+    def wait_for_loop(self, timeout: float = 30.0) -> Path:
+        """The run directory, once its meta.json (written just before tick 0) exists."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            found = list(self.runs.glob("*/meta.json"))
+            if found:
+                return found[0].parent
+            assert self.process.poll() is None, self.process.communicate()
+            time.sleep(0.01)
+        raise AssertionError("the move did not start")
+
+    def signal(self, signum: signal.Signals) -> None:
+        os.kill(self.process.pid, signum)
+
+    def finish(self, timeout: float = 30.0) -> tuple[int, str, str]:
+        out, err = self.process.communicate(timeout=timeout)
+        return self.process.returncode, out, err

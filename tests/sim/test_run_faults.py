@@ -1,0 +1,131 @@
+"""Every way a move on the simulator can end badly (SPEC.md §9): exit code, zeroed
+outputs, and the record up to the fault; signals and SIGKILL in real time."""
+
+from __future__ import annotations
+
+import signal
+import time
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.sim.runs import LiveRun, meta, run_cli, samples
+from tests.unit.cli import one_error_line
+
+FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
+
+
+@pytest.mark.parametrize(
+    ("fault", "status", "reason"),
+    [
+        ("ai-error", "failed", "board error: simulated fault: the A/D read failed"),
+        ("ao-error", "failed", "board error: simulated fault: the D/A write failed"),
+        ("stuck-pot", "aborted", "both potentiometer readings frozen"),
+        ("runaway", "aborted", "theta = "),
+    ],
+)
+def test_a_fault_aborts_with_the_record_up_to_it(
+    tmp_path: Path, fault: str, status: str, reason: str
+) -> None:
+    board = f"sim://?fault={fault}&at={FAULT_AT_S}"
+    result, run_dir = run_cli(tmp_path, "--virtual-time", "--board", board)
+    assert result.returncode == 1, result.stderr
+    assert run_dir is not None
+    m = meta(run_dir)
+    assert m["status"] == status and m["reason"].startswith(reason), m["reason"]
+    assert m["reason"].splitlines()[0] in result.stdout  # the summary says why
+    s = samples(run_dir)
+    assert len(s["t_s"]) == m["timing"]["ticks"] > 50
+    # every tick up to the fault is recorded, and none long after it
+    assert s["t_s"][-1] >= FAULT_AT_S - 0.02
+    assert s["t_s"][-1] < FAULT_AT_S + 1.0
+    assert np.all(np.isfinite(s["ao0_v"][:-1]))
+    # the legacy A/D files hold the played ticks
+    assert len(np.loadtxt(run_dir / "legacy" / "ch1.txt")) == np.isfinite(s["ao0_v"]).sum()
+    if fault == "ao-error":
+        # a D/A that refuses every write refuses the 0 V too: the record says so
+        assert m["outputs_zeroed"] is False
+        assert "outputs zeroed: NO" in result.stdout
+    else:
+        assert m["outputs_zeroed"] is True
+
+
+def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
+    result, run_dir = run_cli(tmp_path, "--virtual-time", "--board", "sim://?fault=stall&at=1")
+    assert result.returncode == 0, result.stderr
+    assert run_dir is not None
+    m = meta(run_dir)
+    assert m["status"] == "completed" and m["outputs_zeroed"] is True
+    assert m["timing"]["overruns"] == 1
+    assert m["timing"]["skipped_periods"] >= 1
+    assert abs(m["error_pu"]["x"]) < 0.05 and abs(m["error_pu"]["y"]) < 0.05
+
+
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
+def test_a_signal_mid_move_stops_it_with_the_record_kept(
+    tmp_path: Path, signum: signal.Signals, code: int
+) -> None:
+    run = LiveRun(tmp_path)
+    run_dir = run.wait_for_loop()
+    time.sleep(1.0)
+    run.signal(signum)
+    returncode, out, err = run.finish()
+    assert returncode == code, err
+    m = meta(run_dir)
+    assert m["status"] == "aborted" and m["reason"] == f"{signum.name} received"
+    assert m["outputs_zeroed"] is True
+    s = samples(run_dir)
+    assert 50 < len(s["t_s"]) < 361  # stopped mid-move, every tick before it on disk
+    assert str(run_dir) in out and f"aborted: {signum.name} received" in out
+
+
+def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
+    run = LiveRun(tmp_path)
+    run_dir = run.wait_for_loop()
+    time.sleep(2.5)
+    run.signal(signal.SIGKILL)
+    killed = datetime.now().astimezone()
+    run.finish()
+    m = meta(run_dir)
+    assert m["status"] == "running" and m["outputs_zeroed"] is False
+    started = datetime.fromisoformat(m["times"]["started"])
+    s = samples(run_dir)
+    ran_s = (killed - started).total_seconds()
+    assert s["t_s"][-1] > ran_s - 1.0 - 0.1  # at most a second lost (+ the loop's lead)
+    assert s["k"].tolist() == list(range(len(s["k"])))
+
+
+def test_a_non_interactive_stdin_without_yes_is_refused(tmp_path: Path) -> None:
+    from tests.unit.cli import prctl
+
+    result = prctl("run", "--rig", "prototype", "--x", "0.1", "--y", "0.1", "--runs-dir", tmp_path)
+    assert result.returncode == 2
+    assert "--yes" in one_error_line(result)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("args", "names"),
+    [
+        (("--y", "2"), "out of reach"),
+        (("--mode", "bang-bang"), "--mode"),
+        (("--rt-priority", "0"), "--rt-priority"),
+        (("--board", "sim://?fault=melt"), "unknown fault"),
+    ],
+)
+def test_bad_input_exits_2_before_anything_moves(
+    tmp_path: Path, args: tuple[str, ...], names: str
+) -> None:
+    from tests.unit.cli import prctl
+
+    base = {"--x": "0.1", "--y": "0.1"}
+    extra = dict(zip(args[::2], args[1::2], strict=True))
+    merged = [item for pair in (base | extra).items() for item in pair]
+    result = prctl(
+        "run", "--rig", "prototype", *merged, "--yes", "--virtual-time", "--runs-dir", tmp_path
+    )
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert names in one_error_line(result)
+    assert not tmp_path.exists() or list(tmp_path.iterdir()) == []

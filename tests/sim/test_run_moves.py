@@ -1,0 +1,69 @@
+"""`prctl run` on the simulator in virtual time: the thesis's moves, the record, pid mode."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from prctl.legacy import AD_FILES, TABLE_FILES
+from prctl.runner.buffer import COLUMNS
+from tests.sim.runs import INCH, meta, run_cli, samples
+
+TABLE_TICKS, SETTLE_TICKS = 361, 100
+
+
+@pytest.mark.parametrize(
+    ("rig", "x"),
+    [("prototype", "0.1378"), ("model", "1")],  # the thesis's set points (x = y)
+)
+def test_the_thesis_moves_land_within_two_percent(tmp_path: Path, rig: str, x: str) -> None:
+    result, run_dir = run_cli(tmp_path, "--virtual-time", rig=rig, x=x, y=x)
+    assert result.returncode == 0, result.stderr
+    assert run_dir is not None and run_dir.parent == tmp_path
+    m = meta(run_dir)
+    assert (m["status"], m["rig"], m["board"], m["mode"]) == (
+        "completed",
+        rig,
+        "sim://",
+        "feedforward",
+    )
+    assert m["target"] == {
+        "x_m": pytest.approx(float(x) * INCH),
+        "y_m": pytest.approx(float(x) * INCH),
+    }
+    assert abs(m["error_pu"]["x"]) < 0.02 and abs(m["error_pu"]["y"]) < 0.02
+    assert m["outputs_zeroed"] is True
+    assert m["timing"]["ticks"] == TABLE_TICKS + SETTLE_TICKS
+    assert m["timing"]["overruns"] == 0
+    # the summary names the outcome and the record
+    assert "completed" in result.stdout and "error per unit" in result.stdout
+    s = samples(run_dir)
+    assert list(s) == list(COLUMNS)
+    assert len(s["t_s"]) == TABLE_TICKS + SETTLE_TICKS
+    assert np.all(np.diff(s["t_s"]) == pytest.approx(0.01))
+    # the final pose is the settle's last samples, as the joints column says
+    assert m["final"]["theta_rad"] == pytest.approx(np.mean(s["theta_rad"][-10:]))
+    for name in TABLE_FILES + AD_FILES:
+        column = np.loadtxt(run_dir / "legacy" / name)
+        assert column.shape == (TABLE_TICKS,), name
+    # ch1 and ch3 are the pot volts the joints came from
+    assert np.loadtxt(run_dir / "legacy" / "ch1.txt") == pytest.approx(
+        s["ai1_v"][:TABLE_TICKS], abs=1e-6
+    )
+    assert (run_dir / "table.csv").is_file()
+
+
+def test_pid_lands_the_mismatched_prototype_where_the_feedforward_misses(
+    tmp_path: Path,
+) -> None:
+    board = "sim://?plant=prototype-tables"
+    ff, ff_dir = run_cli(tmp_path / "ff", "--virtual-time", "--board", board)
+    pid, pid_dir = run_cli(tmp_path / "pid", "--virtual-time", "--board", board, "--mode", "pid")
+    assert ff.returncode == 0 and pid.returncode == 0, ff.stderr + pid.stderr
+    assert ff_dir is not None and pid_dir is not None
+    ff_error, pid_error = meta(ff_dir)["error_pu"], meta(pid_dir)["error_pu"]
+    assert max(abs(ff_error["x"]), abs(ff_error["y"])) > 0.1  # tens of percent
+    assert abs(pid_error["x"]) < 0.01 and abs(pid_error["y"]) < 0.01
+    assert meta(pid_dir)["mode"] == "pid"

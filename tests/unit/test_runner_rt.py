@@ -1,0 +1,72 @@
+"""Real-time settings: applied inside, restored after, refusals recorded with their reason.
+
+prctl runs on Linux (SPEC.md §1): these use its calls directly.
+"""
+
+from __future__ import annotations
+
+import errno
+import gc
+import os
+import sys
+
+import pytest
+
+from prctl.runner import rt
+from prctl.runner.rt import check_priority, realtime
+
+
+def timer_slack() -> int:
+    libc = rt._libc()
+    assert libc is not None
+    return int(libc.prctl(rt.PR_GET_TIMERSLACK, 0, 0, 0, 0))
+
+
+def test_gc_and_switch_interval_inside_and_after() -> None:
+    interval = sys.getswitchinterval()
+    assert gc.isenabled()
+    with realtime(None) as report:
+        assert not gc.isenabled()
+        assert sys.getswitchinterval() == pytest.approx(rt.SWITCH_INTERVAL_S)
+        assert report.gc_frozen and report.requested_priority is None
+        assert report.sched_policy == "SCHED_OTHER" and report.mlockall is False
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    assert sys.getswitchinterval() == interval
+
+
+def test_timer_slack_is_lowered_then_restored() -> None:
+    before = timer_slack()
+    with realtime(None) as report:
+        assert timer_slack() == 1 == report.timer_slack_ns
+    assert timer_slack() == before
+
+
+def test_fifo_obtained_or_refused_is_what_the_report_says() -> None:
+    with realtime(5) as report:
+        policy = os.sched_getscheduler(0)
+        if report.sched_error is None:
+            assert policy == os.SCHED_FIFO and report.sched_priority == 5
+            assert report.sched_policy == "SCHED_FIFO"
+        else:
+            assert policy != os.SCHED_FIFO and report.sched_policy == "SCHED_OTHER"
+    assert os.sched_getscheduler(0) != os.SCHED_FIFO
+
+
+def test_refusals_are_recorded_with_their_errno(monkeypatch: pytest.MonkeyPatch) -> None:
+    def refuse(*_args: object) -> None:
+        raise PermissionError(errno.EPERM, "Operation not permitted")
+
+    monkeypatch.setattr(os, "sched_setscheduler", refuse)
+    monkeypatch.setattr(rt, "MCL_CURRENT", 1 << 20)  # an invalid flag: mlockall says EINVAL
+    with realtime(10) as report:
+        assert os.sched_getscheduler(0) != os.SCHED_FIFO
+    assert report.sched_error == "EPERM: Operation not permitted"
+    assert report.mlockall is False
+    assert report.mlockall_error is not None and report.mlockall_error.startswith("EINVAL")
+    assert report.as_dict()["sched_error"] == report.sched_error
+
+
+def test_priority_range() -> None:
+    assert check_priority(10) is None
+    assert check_priority(0) == "SCHED_FIFO priorities run from 1 to 99"
+    assert check_priority(100) is not None
