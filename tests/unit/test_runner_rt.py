@@ -9,6 +9,7 @@ import errno
 import gc
 import os
 import sys
+import threading
 
 import pytest
 
@@ -70,3 +71,29 @@ def test_priority_range() -> None:
     assert check_priority(10) is None
     assert check_priority(0) == "SCHED_FIFO priorities run from 1 to 99"
     assert check_priority(100) is not None
+
+
+def test_helper_threads_run_just_below_the_loop_then_go_back() -> None:
+    release = threading.Event()
+    helper = threading.Thread(target=release.wait)
+    helper.start()
+    try:
+        assert helper.native_id is not None
+        tid = helper.native_id
+        with realtime(5, [tid]) as report:
+            if report.sched_error is None:
+                assert report.helper_threads == 1
+                assert os.sched_getscheduler(tid) == os.SCHED_FIFO
+                assert os.sched_getparam(tid).sched_priority == 4
+            else:
+                assert report.helper_threads == 0
+        assert os.sched_getscheduler(tid) == os.SCHED_OTHER
+    finally:
+        release.set()
+        helper.join()
+
+
+def test_no_helper_is_raised_without_a_priority() -> None:
+    with realtime(None, [threading.get_native_id()]) as report:
+        assert report.helper_threads == 0
+        assert os.sched_getscheduler(0) == os.SCHED_OTHER

@@ -86,10 +86,10 @@ def run(
                 return False
             # From here on SIGINT and SIGTERM stop the loop at a tick boundary.
             during_move.enter_context(abort_on_signals(abort))
-            during_move.enter_context(view)
             return True
 
         typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
+        during_move.enter_context(view)
         with open_board(url, config, clock) as device:
             move_options = MoveOptions(
                 mode="pid" if mode == "pid" else "feedforward",
@@ -98,6 +98,7 @@ def run(
                 runs_dir=runs_dir,
                 board_url=url.text,
                 confirm=confirm,
+                helper_threads=(view.native_id,),
             )
             result = run_move(
                 config, device, clock, target, move_options, abort=abort, progress=view.update

@@ -74,6 +74,9 @@ class MoveOptions:
     board_url: str = ""
     #: asked after planning; False cancels (nothing moved). None: no question.
     confirm: Callable[[PlannedMove], bool] | None = None
+    #: native ids of the caller's threads that serve the move (e.g. its view): with
+    #: `rt_priority` they run at SCHED_FIFO just below the loop for the move's duration
+    helper_threads: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -164,7 +167,7 @@ def _play(
     outcome = _Outcome()
     rt = RtReport()
     try:
-        with realtime(options.rt_priority) as rt:
+        with realtime(options.rt_priority, [writer.native_id, *options.helper_threads]) as rt:
             _run_loop(loop, law.schedule.ticks, tick, abort, outcome)
             zero_error = _zero(board)
     finally:

@@ -97,6 +97,12 @@ class SampleWriter:
         self._thread.start()
         return self
 
+    @property
+    def native_id(self) -> int:
+        """The writer thread's id for the scheduler (once started)."""
+        assert self._thread.native_id is not None
+        return self._thread.native_id
+
     def _append(self, text: str) -> None:
         data = text.encode()
         while data:

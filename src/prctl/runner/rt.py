@@ -4,8 +4,10 @@ Always: the garbage collector collected, frozen and disabled (a collection is a
 multi-millisecond pause), the timer slack at 1 ns (Linux rounds sleeps up by 50 µs
 otherwise) and a short GIL switch interval (a helper thread holding the GIL delays the
 loop's wake-up by up to that long). With a priority: SCHED_FIFO for the calling thread
-(threads started earlier keep their own policy) and mlockall (no page faults mid-move).
-Everything is restored on exit.
+(threads started earlier keep their own policy) and mlockall (no page faults mid-move),
+and SCHED_FIFO one step lower for the helper threads named (the sample writer, the
+view): a helper holding the GIL must not be starved by other work while the loop waits
+for the GIL (priority inversion). Everything is restored on exit.
 """
 
 from __future__ import annotations
@@ -15,8 +17,8 @@ import errno
 import gc
 import os
 import sys
-from collections.abc import Iterator
-from contextlib import ExitStack, contextmanager
+from collections.abc import Iterable, Iterator
+from contextlib import ExitStack, contextmanager, suppress
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -38,6 +40,8 @@ class RtReport:
     sched_error: str | None = None
     mlockall: bool = False
     mlockall_error: str | None = None
+    helper_threads: int = 0
+    helper_error: str | None = None
     timer_slack_ns: int | None = None
     timer_slack_error: str | None = None
     gc_frozen: bool = False
@@ -78,14 +82,19 @@ def check_priority(priority: int) -> str | None:
 
 
 @contextmanager
-def realtime(priority: int | None) -> Iterator[RtReport]:
-    """Apply the settings for the duration of the loop; yields what was obtained."""
+def realtime(priority: int | None, helpers: Iterable[int] = ()) -> Iterator[RtReport]:
+    """Apply the settings for the duration of the loop; yields what was obtained.
+
+    `helpers`: native thread ids of the threads that serve the loop.
+    """
     report = RtReport(requested_priority=priority)
     libc = _libc()
     with ExitStack() as undo:
         _timer_slack(libc, report, undo)
         if priority is not None:
             _fifo(priority, report, undo)
+            if report.sched_error is None:
+                _fifo_helpers(max(1, priority - 1), helpers, report, undo)
             _mlock(libc, report, undo)
         undo.callback(sys.setswitchinterval, sys.getswitchinterval())
         sys.setswitchinterval(SWITCH_INTERVAL_S)
@@ -125,6 +134,23 @@ def _fifo(priority: int, report: RtReport, undo: ExitStack) -> None:
     undo.callback(os.sched_setscheduler, 0, policy, param)
     report.sched_policy = "SCHED_FIFO"
     report.sched_priority = os.sched_getparam(0).sched_priority
+
+
+def _fifo_helpers(priority: int, helpers: Iterable[int], report: RtReport, undo: ExitStack) -> None:
+    for tid in helpers:
+        policy, param = os.sched_getscheduler(tid), os.sched_getparam(tid)
+        try:
+            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
+        except OSError as exc:
+            report.helper_error = _why(exc)
+            continue
+        undo.callback(_restore_thread, tid, policy, param)
+        report.helper_threads += 1
+
+
+def _restore_thread(tid: int, policy: int, param: os.sched_param) -> None:
+    with suppress(ProcessLookupError):  # a thread that has ended has nothing to restore
+        os.sched_setscheduler(tid, policy, param)
 
 
 def _mlock(libc: ctypes.CDLL | None, report: RtReport, undo: ExitStack) -> None:

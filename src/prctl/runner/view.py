@@ -38,51 +38,61 @@ def progress_line(p: Progress) -> str:
 
 
 class LiveView:
-    """A context manager drawing the latest progress: rich Live on a terminal, lines otherwise."""
+    """A context manager drawing the latest progress from its own thread.
+
+    Nothing is drawn before the loop's first snapshot, so a confirmation prompt can be
+    answered while the view is already running. On a terminal it is a rich Live display
+    refreshed 4 times a second; otherwise a plain line every `interval_s`.
+    """
 
     def __init__(self, out: IO[str], *, interactive: bool, interval_s: float = 1.0) -> None:
         self.out = out
         self.interactive = interactive
-        self.interval_s = interval_s
+        self.interval_s = 0.25 if interactive else interval_s
         self.latest: Progress | None = None
         self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._thread = threading.Thread(target=self._run, name="prctl-view", daemon=True)
         self._live: Any = None
+
+    @property
+    def native_id(self) -> int:
+        """The drawing thread's id for the scheduler (once entered)."""
+        assert self._thread.native_id is not None
+        return self._thread.native_id
 
     def update(self, progress: Progress) -> None:
         """The move's progress callback: store only (runs on the loop's thread)."""
         self.latest = progress
 
-    def _render(self) -> Any:
+    def _render(self, p: Progress) -> Any:
         from rich.console import Group
         from rich.progress_bar import ProgressBar
         from rich.text import Text
 
-        p = self.latest
-        if p is None or p.stage not in ("move", "settle"):
-            return Text("starting the move ...")
-        bar = ProgressBar(total=1.0, completed=p.fraction, width=50)
-        return Group(bar, Text(progress_line(p)))
+        return Group(ProgressBar(total=1.0, completed=p.fraction, width=50), Text(progress_line(p)))
 
-    def _log(self) -> None:
+    def _draw(self, p: Progress) -> None:
+        if not self.interactive:
+            print(progress_line(p), file=self.out, flush=True)
+            return
+        if self._live is None:
+            from rich.console import Console
+            from rich.live import Live
+
+            self._live = Live(console=Console(file=self.out), auto_refresh=False)
+            self._live.start()
+        self._live.update(self._render(p), refresh=True)
+
+    def _run(self) -> None:
         shown: Progress | None = None
         while not self._stop.wait(self.interval_s):
             p = self.latest
             if p is not None and p is not shown and p.stage in ("move", "settle"):
-                print(progress_line(p), file=self.out, flush=True)
+                self._draw(p)
                 shown = p
 
     def __enter__(self) -> LiveView:
-        if self.interactive:
-            from rich.console import Console
-            from rich.live import Live
-
-            console = Console(file=self.out)
-            self._live = Live(console=console, get_renderable=self._render, refresh_per_second=4)
-            self._live.start()
-        else:
-            self._thread = threading.Thread(target=self._log, name="prctl-view", daemon=True)
-            self._thread.start()
+        self._thread.start()
         return self
 
     def __exit__(
@@ -91,11 +101,10 @@ class LiveView:
         exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
+        self._stop.set()
+        self._thread.join()
         if self._live is not None:
             self._live.stop()
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join()
 
 
 def summary_lines(meta: Meta) -> list[str]:
