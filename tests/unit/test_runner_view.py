@@ -63,11 +63,16 @@ def test_summary_names_the_reason_a_stuck_axis_and_live_outputs() -> None:
     )
     text = "\n".join(lines)
     assert lines[0] == "failed: board error: injected"
-    assert "warning: theta covered only 3 % of its planned travel" in text
-    assert "xoa covered" not in text
+    assert "covered only" not in text  # an interrupted move is not a stuck axis
     assert "outputs zeroed: NO" in text
     assert "problem: the outputs could not be zeroed: gone" in text
     assert "final pose" not in text
+
+
+def test_a_completed_move_with_a_stuck_axis_says_so() -> None:
+    text = "\n".join(summary_lines(meta(reached={"theta": 0.03, "xoa": 1.0})))
+    assert "warning: theta covered only 3 % of its planned travel" in text
+    assert "xoa covered" not in text
 
 
 def test_plain_view_logs_the_latest_progress_about_once_a_second() -> None:

@@ -12,6 +12,7 @@ import typer
 from prctl.cli import options
 
 if TYPE_CHECKING:
+    from prctl.boards.base import Board
     from prctl.runner import PlannedMove
 
 MODES = ("feedforward", "pid")
@@ -90,7 +91,8 @@ def run(
 
         typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
         during_move.enter_context(view)
-        with open_board(url, config, clock) as device:
+        device = open_board(url, config, clock)
+        try:
             move_options = MoveOptions(
                 mode="pid" if mode == "pid" else "feedforward",
                 move_time=duration,
@@ -103,10 +105,26 @@ def run(
             result = run_move(
                 config, device, clock, target, move_options, abort=abort, progress=view.update
             )
+        finally:
+            closing = _close(device)
+    if closing is not None:
+        # The move's record already says whether its final 0 V write returned.
+        typer.echo(f"warning: closing the board failed: {closing}", err=True)
     for line in summary_lines(result.meta):
         typer.echo(line)
     typer.echo(str(result.run_dir))
     raise typer.Exit(result.exit_code)
+
+
+def _close(device: Board) -> str | None:
+    """Close the board (which zeroes it again); the error, if it fails, as a line."""
+    from prctl.errors import BoardError
+
+    try:
+        device.close()
+    except BoardError as exc:
+        return str(exc)
+    return None
 
 
 def _plan_text(planned: PlannedMove) -> str:

@@ -125,7 +125,9 @@ def summary_lines(meta: Meta) -> list[str]:
         )
         error = meta["error_pu"]
         lines.append(f"error per unit: x {_pct(error['x'])}, y {_pct(error['y'])}")
-    for axis, fraction in (meta.get("reached") or {}).items():
+    # Only a move that ran to its end can tell a stuck axis from an interrupted one.
+    reached = (meta.get("reached") or {}) if status == "completed" else {}
+    for axis, fraction in reached.items():
         if fraction is not None and math.isfinite(fraction) and fraction < STUCK_FRACTION:
             lines.append(
                 f"warning: {axis} covered only {fraction * 100:.0f} % of its planned travel: "
