@@ -22,7 +22,7 @@ FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms
     [
         ("ai-error", "failed", "board error: simulated fault: the A/D read failed"),
         ("ao-error", "failed", "board error: simulated fault: the D/A write failed"),
-        ("stuck-pot", "aborted", "both potentiometer readings frozen"),
+        ("stuck-pot", "aborted", "both potentiometer readings unchanged"),
         ("runaway", "aborted", "theta = "),
     ],
 )

@@ -295,8 +295,15 @@ def test_frozen_pots_abort(rig: RigConfig, tmp_path: Path) -> None:
 
     result, board = move(rig, tmp_path, frozen)
     assert (result.status, result.exit_code) == ("aborted", 1)
-    assert "frozen" in result.reason
+    assert "both potentiometer readings unchanged for 25 ticks at t=1.2" in result.reason
     assert_kept_until(result, board, int(result.meta["timing"]["ticks"]))
+
+
+def test_both_axes_stuck_on_a_slow_move_complete(rig: RigConfig, tmp_path: Path) -> None:
+    # over 20 s theta's set point moves under 4 pot counts per quarter second
+    result, _ = move(rig, tmp_path, lambda rig, _c: at_home(rig), move_time=20.0)
+    assert result.status == "completed"
+    assert result.meta["reached"] == {"theta": 0.0, "xoa": 0.0}
 
 
 def test_one_axis_stuck_completes_and_says_so(rig: RigConfig, tmp_path: Path) -> None:

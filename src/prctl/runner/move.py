@@ -163,7 +163,17 @@ def _play(
     write_json_atomic(run_dir / "meta.json", meta)
     writer = SampleWriter(run_dir / "samples.csv", samples).start()
     loop = FixedRateLoop(clock, rig.control.period, rig.control.max_overruns_in_row)
-    tick = MoveTick(rig, board, clock, law, samples, SafetyMonitor(rig), loop, notify, str(run_dir))
+    tick = MoveTick(
+        rig,
+        board,
+        clock,
+        law,
+        samples,
+        SafetyMonitor(rig, law.schedule),
+        loop,
+        notify,
+        str(run_dir),
+    )
     outcome = _Outcome()
     rt = RtReport()
     try:

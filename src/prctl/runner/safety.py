@@ -1,68 +1,52 @@
 """Per-tick checks that stop a move: pots on their rails, joints past travel, pots frozen.
 
 A potentiometer on the A/D's rail means the position is unknown; a joint outside its
-travel means the rig is leaving its safe range (e.g. a runaway). Both position
-readings bit-for-bit unchanged for a while as both set points move is a sensor that
-stopped reporting: the shaft of a real rig moving under its command changes at least
-one reading, and the test is limited to both axes because one axis alone may stick
-physically under the feedforward (SPEC.md §5) and the move should then finish and say so.
+travel means the rig is leaving its safe range (e.g. a runaway). Both position readings
+bit-for-bit unchanged for a quarter of a second while both set points move briskly is a
+sensor that stopped reporting (or both axes jammed at once): the test needs both axes
+because one alone may stick physically under the feedforward (SPEC.md §5), and the set
+points' motion over that same quarter second because a slow move may stick both axes and
+should then finish and say so.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from prctl.config import RigConfig
 from prctl.errors import SafetyError
+from prctl.runner.control import Schedule
 from prctl.runner.sensors import ai_lsb, pot_in_range
 
 #: how long both pot readings may stay frozen while the set points move
 FROZEN_TICKS = 25
-#: how far (in A/D counts of the pot) a set point must move for a frozen reading to count
+#: how far (in A/D counts of its pot) each set point must move over those ticks
 FROZEN_COUNTS = 4.0
 
 
-@dataclass
-class _Frozen:
-    """One pot's reading and the set point when that reading last changed."""
-
-    counts_per_unit: float
-    volts: float = float("nan")
-    setpoint: float = 0.0
-    ticks: int = 0
-
-    def update(self, volts: float, setpoint: float) -> bool:
-        """True when the reading has been frozen while the set point moved."""
-        if volts != self.volts:
-            self.volts = volts
-            self.setpoint = setpoint
-            self.ticks = 0
-            return False
-        self.ticks += 1
-        moved = abs(setpoint - self.setpoint) * self.counts_per_unit
-        return self.ticks >= FROZEN_TICKS and moved >= FROZEN_COUNTS
+def _brisk(setpoints: list[float], counts_per_unit: float) -> list[bool]:
+    """Per tick k: did the set point move FROZEN_COUNTS or more since tick k − FROZEN_TICKS?"""
+    return [
+        k >= FROZEN_TICKS
+        and abs(setpoints[k] - setpoints[k - FROZEN_TICKS]) * counts_per_unit >= FROZEN_COUNTS
+        for k in range(len(setpoints))
+    ]
 
 
 class SafetyMonitor:
-    def __init__(self, rig: RigConfig) -> None:
+    def __init__(self, rig: RigConfig, schedule: Schedule) -> None:
         self.rig = rig
         self.theta_travel = rig.theta.travel
         self.xoa_travel = rig.xoa.travel
         lsb = ai_lsb(rig)
-        self._theta_frozen = _Frozen(1.0 / (abs(rig.theta.sensor_gain) * lsb))
-        self._xoa_frozen = _Frozen(1.0 / (abs(rig.xoa.sensor_gain) * lsb))
+        theta = _brisk(schedule.theta_sp, 1.0 / (abs(rig.theta.sensor_gain) * lsb))
+        xoa = _brisk(schedule.xoa_sp, 1.0 / (abs(rig.xoa.sensor_gain) * lsb))
+        self._brisk = [a and b for a, b in zip(theta, xoa, strict=True)]
+        self._reading = (float("nan"), float("nan"))
+        self._frozen = 0
 
     def check(
-        self,
-        t: float,
-        theta_volts: float,
-        xoa_volts: float,
-        theta: float,
-        xoa: float,
-        theta_sp: float,
-        xoa_sp: float,
+        self, k: int, t: float, theta_volts: float, xoa_volts: float, theta: float, xoa: float
     ) -> None:
-        """Raise `SafetyError` naming what tripped at time `t` (s into the move)."""
+        """Raise `SafetyError` naming what tripped at tick k, `t` s into the move."""
         for name, volts in (("theta", theta_volts), ("xoa", xoa_volts)):
             if not pot_in_range(self.rig, volts):
                 raise SafetyError(
@@ -78,10 +62,15 @@ class SafetyMonitor:
                     f"{name} = {value:.5g} {unit} at t={t:.2f} s, outside its travel "
                     f"[{low:.5g}, {high:.5g}] {unit}"
                 )
-        theta_stuck = self._theta_frozen.update(theta_volts, theta_sp)
-        xoa_stuck = self._xoa_frozen.update(xoa_volts, xoa_sp)
-        if theta_stuck and xoa_stuck:
+        reading = (theta_volts, xoa_volts)
+        if reading == self._reading:
+            self._frozen += 1
+        else:
+            self._reading = reading
+            self._frozen = 0
+        if self._frozen >= FROZEN_TICKS and self._brisk[k]:
             raise SafetyError(
-                f"both potentiometer readings frozen for {FROZEN_TICKS} ticks at t={t:.2f} s "
-                "while both set points moved: a sensor stopped reporting"
+                f"both potentiometer readings unchanged for {FROZEN_TICKS} ticks at "
+                f"t={t:.2f} s while both set points moved: a sensor stopped reporting, or "
+                "both axes are jammed"
             )

@@ -81,7 +81,7 @@ class MoveTick:
         # From here on the tick's inputs are recorded whatever happens; outputs stay
         # NaN in the row unless the write returned.
         try:
-            self.safety.check(t, v1, v3, theta, xoa, theta_sp, xoa_sp)
+            self.safety.check(k, t, v1, v3, theta, xoa)
             u_theta, u_xoa = self.law.command(k, theta, xoa)
             row[col.U_THETA] = u_theta
             row[col.U_XOA] = u_xoa
