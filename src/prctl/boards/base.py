@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import TracebackType
-from typing import Protocol
+from typing import Protocol, Self
 
 #: Volts on A/D channels 0..3 (0: theta command loop-back, 1: theta pot,
 #: 2: xoa command loop-back, 3: xoa pot), in that order.
@@ -82,7 +82,7 @@ class BoardBase:
         finally:
             self._release()
 
-    def __enter__(self) -> BoardBase:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(
