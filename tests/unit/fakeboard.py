@@ -8,9 +8,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from types import TracebackType
 
-from prctl.boards.base import BoardInfo, Inputs
+from prctl.boards.base import BoardBase, BoardInfo, Inputs
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import BoardError
@@ -32,7 +31,7 @@ class Faults:
 
 
 @dataclass
-class FakeBoard:
+class FakeBoard(BoardBase):
     rig: RigConfig
     clock: Clock
     joints: Joints
@@ -83,17 +82,5 @@ class FakeBoard:
             raise BoardError("injected failure of the zero write")
         self.last = (0.0, 0.0)
 
-    def close(self) -> None:
-        self.zero()
+    def _release(self) -> None:
         self.closed = True
-
-    def __enter__(self) -> FakeBoard:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
