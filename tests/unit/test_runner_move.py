@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -378,3 +379,34 @@ def test_an_unexpected_exception_is_recorded_then_raised(rig: RigConfig, tmp_pat
     meta = read_meta(run_dir)
     assert meta["status"] == "failed" and "ZeroDivisionError" in meta["reason"]
     assert meta["outputs_zeroed"] is True
+
+
+def test_a_service_thread_runs_the_move_and_another_thread_aborts_it(
+    rig: RigConfig, tmp_path: Path
+) -> None:
+    abort = AbortRequest()
+    latest: list[Progress] = []
+    at_100, resume = threading.Event(), threading.Event()
+
+    def store(p: Progress) -> None:
+        latest.append(p)
+        if p.tick == 100:
+            at_100.set()
+            resume.wait(10)
+
+    results: list[RunResult] = []
+    worker = threading.Thread(
+        target=lambda: results.append(move(rig, tmp_path, abort=abort, progress=store)[0])
+    )
+    worker.start()
+    assert at_100.wait(10)
+    snapshot = latest[-1]  # read from this thread while the loop waits
+    assert (snapshot.stage, snapshot.tick, snapshot.ticks) == ("move", 100, 461)
+    assert snapshot.run_dir is not None and Path(snapshot.run_dir).is_dir()
+    abort.request("stop requested by a client")
+    resume.set()
+    worker.join(10)
+    (result,) = results
+    assert (result.status, result.reason) == ("aborted", "stop requested by a client")
+    assert result.meta["timing"]["ticks"] == 101
+    assert latest[-1].stage == "done" and latest[-1].status == "aborted"
