@@ -11,9 +11,11 @@ import warnings
 
 import typer
 
+from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.plan import plan
 from prctl.cli.run import run
+from prctl.cli.zero import zero
 
 app = typer.Typer(
     name="prctl",
@@ -25,6 +27,8 @@ app = typer.Typer(
 app.command("plan")(plan)
 app.command("check-config")(check_config)
 app.command("run")(run)
+app.command("boards")(boards)
+app.command("zero")(zero)
 
 EXIT_INTERRUPTED = 130
 
