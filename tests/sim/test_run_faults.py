@@ -113,6 +113,7 @@ def test_a_non_interactive_stdin_without_yes_is_refused(tmp_path: Path) -> None:
         (("--mode", "bang-bang"), "--mode"),
         (("--rt-priority", "0"), "--rt-priority"),
         (("--board", "sim://?fault=melt"), "unknown fault"),
+        (("--board", "uldaq://"), "--virtual-time"),  # simulated time is for sim:// only
     ],
 )
 def test_bad_input_exits_2_before_anything_moves(
