@@ -48,6 +48,18 @@ def test_summary_of_a_completed_move() -> None:
     assert "2 D/A samples clipped" in text
     assert "outputs zeroed: yes" in text
     assert "warning" not in text
+    assert "real-time" not in text  # none was asked for
+
+
+def test_summary_says_what_real_time_settings_were_refused() -> None:
+    rt = {"requested_priority": 50, "sched_policy": "SCHED_OTHER", "sched_priority": 0}
+    rt |= {"sched_error": "EPERM: Operation not permitted", "mlockall": False}
+    rt |= {"mlockall_error": "ENOMEM: Cannot allocate memory"}
+    text = "\n".join(summary_lines(meta(rt=rt)))
+    assert (
+        "real-time: SCHED_OTHER 0 (SCHED_FIFO refused: EPERM: Operation not permitted), "
+        "no mlockall (ENOMEM: Cannot allocate memory)"
+    ) in text
 
 
 def test_summary_names_the_reason_a_stuck_axis_and_live_outputs() -> None:

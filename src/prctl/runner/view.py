@@ -143,6 +143,13 @@ def summary_lines(meta: Meta) -> list[str]:
         f"{_ms(timing.get('compute_p99_s'))}, write {_ms(timing.get('write_p99_s'))}; "
         f"{meta['clipped_samples']['total']} D/A samples clipped"
     )
+    rt = meta.get("rt") or {}
+    if rt.get("requested_priority") is not None:
+        got = f"{rt['sched_policy']} {rt['sched_priority']}"
+        if rt.get("sched_error"):
+            got += f" (SCHED_FIFO refused: {rt['sched_error']})"
+        lock = "mlockall" if rt.get("mlockall") else f"no mlockall ({rt.get('mlockall_error')})"
+        lines.append(f"real-time: {got}, {lock}")
     zeroed = "yes" if meta["outputs_zeroed"] else "NO: check the amplifier's enable"
     lines.append(f"outputs zeroed: {zeroed}")
     lines.extend(f"problem: {problem}" for problem in meta.get("problems", []))
