@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -67,3 +70,42 @@ def test_pid_lands_the_mismatched_prototype_where_the_feedforward_misses(
     assert max(abs(ff_error["x"]), abs(ff_error["y"])) > 0.1  # tens of percent
     assert abs(pid_error["x"]) < 0.01 and abs(pid_error["y"]) < 0.01
     assert meta(pid_dir)["mode"] == "pid"
+
+
+@pytest.mark.parametrize(("answer", "code", "runs"), [("n", 130, 0), ("y", 0, 1)])
+def test_the_operator_confirms_on_a_terminal(
+    tmp_path: Path, answer: str, code: int, runs: int
+) -> None:
+    controller, terminal = os.openpty()  # stdin is a terminal: the move asks first
+    try:
+        process = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "prctl",
+                "run",
+                "--rig",
+                "prototype",
+                "--x",
+                "0.1378",
+                "--y",
+                "0.1378",
+                "--virtual-time",
+                "--runs-dir",
+                str(tmp_path),
+            ],
+            stdin=terminal,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        os.write(controller, f"{answer}\n".encode())
+        out, err = process.communicate(timeout=60)
+    finally:
+        os.close(controller)
+        os.close(terminal)
+    assert process.returncode == code, err
+    assert "planned: theta -0.07786 rad" in out and "start the move?" in out
+    assert len(list(tmp_path.glob("*/meta.json"))) == runs
+    if answer == "n":
+        assert "nothing moved" in err

@@ -83,7 +83,7 @@ def run(
 
         def confirm(planned: PlannedMove) -> bool:
             typer.echo(_plan_text(planned))
-            if not yes and not typer.confirm("start the move?", default=False):
+            if not yes and not _ask("start the move?"):
                 return False
             # From here on SIGINT and SIGTERM stop the loop at a tick boundary.
             during_move.enter_context(abort_on_signals(abort))
@@ -114,6 +114,15 @@ def run(
         typer.echo(line)
     typer.echo(str(result.run_dir))
     raise typer.Exit(result.exit_code)
+
+
+def _ask(question: str) -> bool:
+    """A yes/no prompt; Ctrl-C or end of input is a no (the move is cancelled, exit 130)."""
+    try:
+        return typer.confirm(question, default=False)
+    except typer.Abort:
+        typer.echo()
+        return False
 
 
 def _close(device: Board) -> str | None:
