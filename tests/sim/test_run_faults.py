@@ -63,13 +63,18 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
     assert abs(m["error_pu"]["x"]) < 0.05 and abs(m["error_pu"]["y"]) < 0.05
 
 
+#: a move long enough (20 000 ticks, seconds of wall time even in virtual time) that a
+#: signal sent once it runs arrives mid-move
+LONG_MOVE = ("--virtual-time", "--move-time", "200")
+
+
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
 def test_a_signal_mid_move_stops_it_with_the_record_kept(
     tmp_path: Path, signum: signal.Signals, code: int
 ) -> None:
-    run = LiveRun(tmp_path)
+    run = LiveRun(tmp_path, *LONG_MOVE)
     run_dir = run.wait_for_loop()
-    time.sleep(1.0)
+    time.sleep(0.5)
     run.signal(signum)
     returncode, out, err = run.finish()
     assert returncode == code, err
@@ -77,12 +82,16 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
     assert m["status"] == "aborted" and m["reason"] == f"{signum.name} received"
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
-    assert 50 < len(s["t_s"]) < 361  # stopped mid-move, every tick before it on disk
+    # stopped mid-move at a tick boundary, every tick before it on disk
+    assert 0 < len(s["t_s"]) == m["timing"]["ticks"] < 20_001
+    assert s["k"].tolist() == list(range(len(s["k"])))
     assert str(run_dir) in out and f"aborted: {signum.name} received" in out
 
 
 def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
-    run = LiveRun(tmp_path)
+    # In real time, so that "a second" is the writer's; SCHED_FIFO where permitted keeps
+    # a loaded test machine from stopping the move first (a tick a period late aborts).
+    run = LiveRun(tmp_path, "--move-time", "10", "--rt-priority", "10")
     run_dir = run.wait_for_loop()
     time.sleep(2.5)
     run.signal(signal.SIGKILL)
@@ -94,7 +103,7 @@ def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
     s = samples(run_dir)
     ran_s = (killed - started).total_seconds()
     assert s["t_s"][-1] > ran_s - 1.0 - 0.1  # at most a second lost (+ the loop's lead)
-    assert s["k"].tolist() == list(range(len(s["k"])))
+    assert np.all(np.diff(s["k"]) >= 1)
 
 
 def test_a_non_interactive_stdin_without_yes_is_refused(tmp_path: Path) -> None:

@@ -35,7 +35,7 @@ class Schedule:
     @classmethod
     def from_table(cls, table: CommandTable, settle_ticks: int) -> Schedule:
         tr = table.trajectory
-        hold = settle_ticks
+        hold = settle_ticks  # ticks after the table: the last set point, 0 V feedforward
         return cls(
             theta_sp=tr.theta.tolist() + [float(tr.theta[-1])] * hold,
             xoa_sp=tr.xoa.tolist() + [float(tr.xoa[-1])] * hold,

@@ -175,7 +175,6 @@ def _play(
         str(run_dir),
     )
     outcome = _Outcome()
-    rt = RtReport()
     try:
         with realtime(options.rt_priority, [writer.native_id, *options.helper_threads]) as rt:
             _run_loop(loop, law.schedule.ticks, tick, abort, outcome)
