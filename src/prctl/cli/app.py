@@ -14,6 +14,7 @@ import typer
 from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.plan import plan
+from prctl.cli.run import run
 from prctl.cli.zero import zero
 
 app = typer.Typer(
@@ -25,6 +26,7 @@ app = typer.Typer(
 )
 app.command("plan")(plan)
 app.command("check-config")(check_config)
+app.command("run")(run)
 app.command("boards")(boards)
 app.command("zero")(zero)
 
