@@ -1,0 +1,106 @@
+"""A whole move over the serial bridge lands where the same move on sim:// lands.
+
+Once in this process on a shared virtual clock (the backend on the emulator's pty),
+and once as an operator runs it: `scripts/serial_emulator.py` in one process, `prctl
+run --board serial:///dev/pts/N` in another, both on the real clock.
+
+The two boards differ on purpose in one way: the bridge's converters are 2**n-step
+ones scaled by the protocol's nominal mapping, so its readings sit up to one LSB high
+and its D/A commands up to one LSB low (PROTOCOL.md, Scaling). Open-loop playback is
+sensitive to that at break-away (SPEC.md §5), hence "within 2 % per unit of sim://"
+rather than equal.
+"""
+
+from __future__ import annotations
+
+import select
+import subprocess
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from prctl.boards import open_board
+from prctl.boards.serial_emulator import SerialEmulator
+from prctl.clock import VirtualClock
+from prctl.config import load_rig
+from prctl.runner import MoveOptions, RunResult, Target, run_move
+from tests.sim.runs import INCH, meta, run_cli, samples
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "serial_emulator.py"
+TARGET = Target(0.1378 * INCH, 0.1378 * INCH)  # the thesis's set point
+LSB = 10.0 / 4096
+#: replies are not what is measured here: a loaded machine must not fail the move
+SLACK = "timeout=50ms"
+
+
+def assert_lands_as_on_sim(serial_error: dict[str, float], sim_error: dict[str, float]) -> None:
+    for unit in ("x", "y"):
+        assert serial_error[unit] == pytest.approx(sim_error[unit], abs=0.02), unit
+
+
+def move(url: str, tmp: Path, clock: VirtualClock) -> RunResult:
+    rig = load_rig("prototype")
+    with open_board(url, rig, clock) as board:
+        return run_move(rig, board, clock, TARGET, MoveOptions(runs_dir=tmp))
+
+
+def test_a_move_over_the_emulator_in_virtual_time(tmp_path: Path) -> None:
+    on_sim = move("sim://", tmp_path / "sim", VirtualClock())
+    clock = VirtualClock()
+    with SerialEmulator(load_rig("prototype"), clock) as emulator:
+        over_serial = move(f"serial://{emulator.path}?{SLACK}", tmp_path, clock)
+        assert emulator.outputs == (0.0, 0.0)
+    assert (over_serial.status, on_sim.status) == ("completed", "completed")
+    assert over_serial.meta["outputs_zeroed"] is True
+    assert_lands_as_on_sim(over_serial.meta["error_pu"], on_sim.meta["error_pu"])
+    s = samples(over_serial.run_dir)
+    moving = np.flatnonzero(s["phase"] == "move")[:-1]
+    # each tick's loop-back reads the D/A written the tick before, settled
+    for ai, ao in (("ai0_v", "ao0_v"), ("ai2_v", "ao1_v")):
+        assert s[ai][moving + 1] == pytest.approx(s[ao][moving], abs=1.5 * LSB)
+    assert np.ptp(s["ao0_v"][moving]) > 0.1  # and the outputs did change
+
+
+@contextmanager
+def emulator_process(tmp: Path) -> Iterator[str]:
+    """The script as an operator starts it; its pty path. It must end cleanly on SIGTERM."""
+    log = tmp / "emulator.err"
+    with log.open("w") as stderr:
+        process = subprocess.Popen(
+            [sys.executable, str(SCRIPT), "--rig", "prototype"],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=stderr,
+            text=True,
+        )
+        assert process.stdout is not None
+        try:
+            ready, _, _ = select.select([process.stdout], [], [], 60)
+            path = process.stdout.readline().strip() if ready else ""
+            assert path.startswith("/dev/"), log.read_text()
+            yield path
+        finally:
+            process.terminate()
+            process.wait(timeout=10)
+            process.stdout.close()
+    assert process.returncode == 0, log.read_text()
+
+
+def test_prctl_run_over_the_emulator_script_in_real_time(tmp_path: Path) -> None:
+    sim_result, sim_dir = run_cli(tmp_path / "sim", "--virtual-time")
+    assert sim_result.returncode == 0 and sim_dir is not None, sim_result.stderr
+    with emulator_process(tmp_path) as path:
+        result, run_dir = run_cli(tmp_path / "serial", "--board", f"serial://{path}?{SLACK}")
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert run_dir is not None
+    m = meta(run_dir)
+    assert (m["status"], m["board"], m["outputs_zeroed"]) == (
+        "completed",
+        f"serial://{path}?{SLACK}",
+        True,
+    )
+    assert_lands_as_on_sim(m["error_pu"], meta(sim_dir)["error_pu"])
