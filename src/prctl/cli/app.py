@@ -16,6 +16,7 @@ from prctl.cli.check_config import check_config
 from prctl.cli.compare import compare
 from prctl.cli.plan import plan
 from prctl.cli.plot import plot
+from prctl.cli.run import run
 from prctl.cli.zero import zero
 
 app = typer.Typer(
@@ -27,6 +28,7 @@ app = typer.Typer(
 )
 app.command("plan")(plan)
 app.command("check-config")(check_config)
+app.command("run")(run)
 app.command("boards")(boards)
 app.command("zero")(zero)
 app.command("plot")(plot)
