@@ -13,9 +13,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.config import Geometry
-from prctl.planner import Pose, tip
-
 FloatArray = NDArray[np.float64]
 
 
@@ -76,15 +73,6 @@ def compare_joint(
         measured_overshoot_pu=overshoot_pu(measured_final, start, goal),
         simulated_overshoot_pu=overshoot_pu(simulated_final, start, goal),
     )
-
-
-def error_pu(geometry: Geometry, x: float, y: float, final: Pose) -> dict[str, float | None]:
-    """The picture point's error per unit (SPEC.md §7, step 6); None for a zero target."""
-    tip_x, tip_y = tip(geometry, final.theta, final.xoa)
-    return {
-        "x": per_unit(x - (geometry.x_camera - float(tip_x)), x),
-        "y": per_unit(y - (-float(tip_y)), y),
-    }
 
 
 @dataclass(frozen=True)

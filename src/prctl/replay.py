@@ -14,11 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from prctl.comparison import Comparison, FloatArray, compare_joint, error_pu
+from prctl.comparison import Comparison, FloatArray, compare_joint
 from prctl.config import RigConfig
 from prctl.errors import ConfigError
 from prctl.planner import Pose
 from prctl.records.reader import RunRecord
+from prctl.runner.outcome import picture_error
 
 
 @dataclass(frozen=True)
@@ -82,10 +83,11 @@ def replay(record: RunRecord, plant: RigConfig) -> Replay:
         )
         for name, column in (("theta", "theta_rad"), ("xoa", "xoa_m"))
     }
+    error = picture_error(plant, x, y, sim.final)
     comparison = Comparison(
         theta=joints["theta"],
         xoa=joints["xoa"],
         measured_error_pu={axis: record.value(f"error_pu.{axis}") for axis in ("x", "y")},
-        simulated_error_pu=error_pu(plant.geometry, x, y, sim.final),
+        simulated_error_pu={"x": error.x, "y": error.y},
     )
     return Replay(t=sim.t, theta=sim.theta, xoa=sim.xoa, ticks_played=played, comparison=comparison)

@@ -5,11 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from prctl.comparison import compare_joint, error_pu, overshoot_pu
-from prctl.config import load_rig
-from prctl.moveplan import plan_table
-from prctl.planner import Pose
-from tests.synthrun import START, TARGET_M
+from prctl.comparison import compare_joint, overshoot_pu
 
 T = np.arange(101, dtype=np.float64) * 0.01
 PLANNED = np.linspace(0.0, 0.5, T.size)
@@ -43,29 +39,3 @@ def test_overshoot_is_signed_per_unit_of_stroke() -> None:
     assert overshoot_pu(-0.4, 0.0, -0.3) == pytest.approx(1 / 3)
     assert overshoot_pu(-0.2, 0.0, -0.3) == pytest.approx(-1 / 3)
     assert overshoot_pu(0.1, 0.2, 0.2) is None
-
-
-def test_error_is_zero_at_the_planned_goal() -> None:
-    rig = load_rig("prototype")
-    tr = plan_table(rig, START, *TARGET_M).trajectory
-    goal = Pose(theta=float(tr.theta[-1]), xoa=float(tr.xoa[-1]))
-    errors = error_pu(rig.geometry, *TARGET_M, goal)
-    assert errors["x"] == pytest.approx(0.0, abs=1e-9)
-    assert errors["y"] == pytest.approx(0.0, abs=1e-9)
-
-
-def test_error_per_unit_of_a_short_translation() -> None:
-    rig = load_rig("prototype")
-    tr = plan_table(rig, START, *TARGET_M).trajectory
-    short = Pose(theta=float(tr.theta[-1]), xoa=float(tr.xoa[-1]) - 0.1 * TARGET_M[0])
-    errors = error_pu(rig.geometry, *TARGET_M, short)
-    # the picture point stops 0.1 x short of the camera: x_c - X = 1.1 x
-    assert errors["x"] == pytest.approx(-0.1)
-    assert errors["y"] == pytest.approx(0.0, abs=1e-9)
-
-
-def test_a_zero_target_has_no_per_unit_error() -> None:
-    geometry = load_rig("prototype").geometry
-    errors = error_pu(geometry, 0.0035, 0.0, Pose(theta=0.0, xoa=geometry.xoa_home))
-    assert errors["y"] is None
-    assert errors["x"] is not None

@@ -46,6 +46,10 @@ def run(
         str | None,
         typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
     ] = None,
+    plot: Annotated[
+        bool,
+        typer.Option("--plot", help="draw the run's figures into RUN_DIR/figures (prctl plot)"),
+    ] = False,
 ) -> None:
     """Run one move (SPEC.md §7): exit 0 done, 1 aborted or failed, 2 bad input, 130 SIGINT."""
     from prctl.boards.registry import open_board, parse_board_url
@@ -112,6 +116,8 @@ def run(
         typer.echo(f"warning: closing the board failed: {closing}", err=True)
     for line in summary_lines(result.meta):
         typer.echo(line)
+    if plot:
+        _plot(result.run_dir)
     typer.echo(str(result.run_dir))
     raise typer.Exit(result.exit_code)
 
@@ -134,6 +140,19 @@ def _close(device: Board) -> str | None:
     except BoardError as exc:
         return str(exc)
     return None
+
+
+def _plot(run_dir: Path) -> None:
+    """The figures of the run just made; a failure to draw them leaves its exit code alone."""
+    from prctl.cli.plot import draw_figures
+    from prctl.errors import PrctlError
+
+    try:
+        rendered = draw_figures(run_dir)
+    except (PrctlError, OSError) as exc:
+        typer.echo(f"warning: figures not drawn: {exc}", err=True)
+        return
+    typer.echo(f"figures: {rendered.index}")
 
 
 def _plan_text(planned: PlannedMove) -> str:

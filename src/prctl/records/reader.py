@@ -22,6 +22,7 @@ from prctl.tablefile import read_table_csv
 
 FloatArray = NDArray[np.float64]
 
+#: the samples.csv columns SPEC.md §9 promises, in order (the runner writes more after them)
 SAMPLE_COLUMNS = (
     "t_s",
     "lateness_s",

@@ -10,18 +10,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from prctl.records.reader import SAMPLE_COLUMNS
+
 #: samples.csv columns: SPEC.md §9's ten first, then the loop's own
 COLUMNS = (
-    "t_s",
-    "lateness_s",
-    "ai0_v",
-    "ai1_v",
-    "ai2_v",
-    "ai3_v",
-    "ao0_v",
-    "ao1_v",
-    "theta_rad",
-    "xoa_m",
+    *SAMPLE_COLUMNS,
     "k",
     "phase",
     "theta_sp_rad",
