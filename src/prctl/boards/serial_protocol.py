@@ -596,9 +596,10 @@ class ZeroReply(_Message):
 
 
 @dataclass(frozen=True)
-class SetWatchdogRequest(_Message):
-    TYPE: ClassVar[MsgType] = MsgType.SET_WATCHDOG
-    timeout_ms: int = DEFAULT_WATCHDOG_MS
+class _WatchdogTimeout(_Message):
+    """A watchdog timeout in ms: what SET_WATCHDOG asks for and its reply confirms."""
+
+    timeout_ms: int
 
     def __post_init__(self) -> None:
         # 0 would mean "never": the one setting that defeats the device's only defence.
@@ -614,22 +615,16 @@ class SetWatchdogRequest(_Message):
 
 
 @dataclass(frozen=True)
-class SetWatchdogReply(_Message):
+class SetWatchdogRequest(_WatchdogTimeout):
+    TYPE: ClassVar[MsgType] = MsgType.SET_WATCHDOG
+    timeout_ms: int = DEFAULT_WATCHDOG_MS
+
+
+@dataclass(frozen=True)
+class SetWatchdogReply(_WatchdogTimeout):
     """Echoes the timeout now in force."""
 
     TYPE: ClassVar[MsgType] = MsgType.SET_WATCHDOG_REPLY
-    timeout_ms: int
-
-    def __post_init__(self) -> None:
-        _check_int("watchdog timeout (ms)", self.timeout_ms, 1, MAX_WATCHDOG_MS)
-
-    def payload(self) -> bytes:
-        return self.timeout_ms.to_bytes(2, "little")
-
-    @classmethod
-    def from_payload(cls, payload: bytes) -> Self:
-        _expect_len(cls.TYPE, payload, 2)
-        return cls(int.from_bytes(payload, "little"))
 
 
 @dataclass(frozen=True)
