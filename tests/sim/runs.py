@@ -17,6 +17,9 @@ from numpy.typing import NDArray
 from tests.unit.cli import prctl
 
 INCH = 0.0254
+#: `prctl run` of the thesis's prototype set point, for the tests that start it themselves
+PROTOTYPE_MOVE = (sys.executable, "-m", "prctl", "run", "--rig", "prototype")
+PROTOTYPE_MOVE += ("--x", "0.1378", "--y", "0.1378")
 
 
 def run_cli(
@@ -53,16 +56,7 @@ class LiveRun:
         self.runs = runs
         self.process = subprocess.Popen(
             [
-                sys.executable,
-                "-m",
-                "prctl",
-                "run",
-                "--rig",
-                "prototype",
-                "--x",
-                "0.1378",
-                "--y",
-                "0.1378",
+                *PROTOTYPE_MOVE,
                 "--yes",
                 "--runs-dir",
                 str(runs),

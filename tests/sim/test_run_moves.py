@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +11,7 @@ import pytest
 
 from prctl.legacy import AD_FILES, TABLE_FILES
 from prctl.runner.buffer import COLUMNS
-from tests.sim.runs import INCH, meta, run_cli, samples
+from tests.sim.runs import INCH, PROTOTYPE_MOVE, meta, run_cli, samples
 
 TABLE_TICKS, SETTLE_TICKS = 361, 100
 
@@ -80,16 +79,7 @@ def test_the_operator_confirms_on_a_terminal(
     try:
         process = subprocess.Popen(
             [
-                sys.executable,
-                "-m",
-                "prctl",
-                "run",
-                "--rig",
-                "prototype",
-                "--x",
-                "0.1378",
-                "--y",
-                "0.1378",
+                *PROTOTYPE_MOVE,
                 "--virtual-time",
                 "--runs-dir",
                 str(tmp_path),

@@ -338,8 +338,8 @@ class _Message:
 
 
 @dataclass(frozen=True)
-class HelloRequest(_Message):
-    TYPE: ClassVar[MsgType] = MsgType.HELLO
+class _Empty(_Message):
+    """A request that is its type byte alone."""
 
     def payload(self) -> bytes:
         return b""
@@ -348,6 +348,11 @@ class HelloRequest(_Message):
     def from_payload(cls, payload: bytes) -> Self:
         _expect_len(cls.TYPE, payload, 0)
         return cls()
+
+
+@dataclass(frozen=True)
+class HelloRequest(_Empty):
+    TYPE: ClassVar[MsgType] = MsgType.HELLO
 
 
 _HELLO = struct.Struct("<BBBBBhhhhH")
@@ -563,16 +568,8 @@ class ExchangeReply(_Message):
 
 
 @dataclass(frozen=True)
-class ZeroRequest(_Message):
+class ZeroRequest(_Empty):
     TYPE: ClassVar[MsgType] = MsgType.ZERO
-
-    def payload(self) -> bytes:
-        return b""
-
-    @classmethod
-    def from_payload(cls, payload: bytes) -> Self:
-        _expect_len(cls.TYPE, payload, 0)
-        return cls()
 
 
 @dataclass(frozen=True)
