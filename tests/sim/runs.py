@@ -18,7 +18,7 @@ from tests.unit.cli import prctl
 
 INCH = 0.0254
 #: `prctl run` of the thesis's prototype set point, for the tests that start it themselves
-PROTOTYPE_MOVE = (sys.executable, "-m", "prctl", "run", "--rig", "prototype")
+PROTOTYPE_MOVE: tuple[str, ...] = (sys.executable, "-m", "prctl", "run", "--rig", "prototype")
 PROTOTYPE_MOVE += ("--x", "0.1378", "--y", "0.1378")
 
 
