@@ -13,7 +13,9 @@ import typer
 
 from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
+from prctl.cli.compare import compare
 from prctl.cli.plan import plan
+from prctl.cli.plot import plot
 from prctl.cli.run import run
 from prctl.cli.zero import zero
 
@@ -29,6 +31,8 @@ app.command("check-config")(check_config)
 app.command("run")(run)
 app.command("boards")(boards)
 app.command("zero")(zero)
+app.command("plot")(plot)
+app.command("compare")(compare)
 
 EXIT_INTERRUPTED = 130
 
