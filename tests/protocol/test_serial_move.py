@@ -94,7 +94,11 @@ def test_prctl_run_over_the_emulator_script_in_real_time(tmp_path: Path) -> None
     sim_result, sim_dir = run_cli(tmp_path / "sim", "--virtual-time")
     assert sim_result.returncode == 0 and sim_dir is not None, sim_result.stderr
     with emulator_process(tmp_path) as path:
-        result, run_dir = run_cli(tmp_path / "serial", "--board", f"serial://{path}?{SLACK}")
+        # SCHED_FIFO where permitted (CI runs as root), so other work on the machine does
+        # not make the loop lose real time; refused, the move runs as before
+        result, run_dir = run_cli(
+            tmp_path / "serial", "--board", f"serial://{path}?{SLACK}", "--rt-priority", "10"
+        )
     assert result.returncode == 0, result.stdout + result.stderr
     assert run_dir is not None
     m = meta(run_dir)
