@@ -7,6 +7,7 @@ pint's registry takes most of a second to build, so it is made on first use: `pr
 from __future__ import annotations
 
 import functools
+import math
 from typing import TYPE_CHECKING
 
 from prctl.errors import ConfigError
@@ -33,14 +34,12 @@ def to_si(value: object, unit: str, *, key: str | None = None, source: str | Non
     `unit` is an SI unit of the expected dimension, e.g. "kg*m**2". A bare number is
     accepted only where `unit` is dimensionless: anything else must say its unit.
     """
-    import pint
-
     ureg = registry()
     if isinstance(value, bool):
         raise ConfigError(f"expected a quantity in {unit}, got {value!r}", key=key, source=source)
     if isinstance(value, int | float):
         if _dimensionality(unit) == ureg.dimensionless.dimensionality:
-            return float(value)
+            return _finite(float(value), value, key, source)
         raise ConfigError(
             f'{value!r} has no unit; write it with its unit, e.g. "{value} {unit}"',
             key=key,
@@ -50,7 +49,10 @@ def to_si(value: object, unit: str, *, key: str | None = None, source: str | Non
         raise ConfigError(f"expected a quantity string, got {value!r}", key=key, source=source)
     try:
         q: pint.Quantity[float] = ureg.Quantity(value)
-    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError) as exc:
+    except Exception as exc:
+        # pint evaluates the text as an expression: "u/0", "*" or an unclosed bracket
+        # raise ZeroDivisionError, AssertionError or tokenize.TokenError, and none of
+        # them may escape as a crash (the service parses request fields with this).
         raise ConfigError(
             f'cannot read {value!r} as a quantity ({exc}); write e.g. "1.5 {unit}"',
             key=key,
@@ -62,7 +64,13 @@ def to_si(value: object, unit: str, *, key: str | None = None, source: str | Non
             key=key,
             source=source,
         )
-    return float(q.to(unit).magnitude)
+    return _finite(float(q.to(unit).magnitude), value, key, source)
+
+
+def _finite(si: float, value: object, key: str | None, source: str | None) -> float:
+    if not math.isfinite(si):
+        raise ConfigError(f"{value!r} is not a finite quantity", key=key, source=source)
+    return si
 
 
 def from_si(value: float, unit: str) -> float:
