@@ -81,6 +81,30 @@ class ServiceError(PrctlError, RuntimeError):
     """The service could not be reached or refused the request."""
 
 
+class ServiceUnavailableError(ServiceError):
+    """No service answers on the socket (not running, wrong path, no permission).
+
+    Exit 2 like bad input: nothing moved and there is no record, so a script may fix
+    the cause and try again; 1 stays the code of a move that ran and did not complete.
+    """
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, socket_path: str) -> None:
+        self.socket_path = socket_path
+        super().__init__(message)
+
+
+class ServiceRefusedError(ServiceError):
+    """The service refused the request before acting on it (`code`: its error code)."""
+
+    exit_code = 2
+
+    def __init__(self, code: str, message: str) -> None:
+        self.code = code
+        super().__init__(message)
+
+
 class MoveCancelledError(PrctlError):
     """The operator declined or stopped the move before anything moved."""
 
