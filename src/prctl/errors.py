@@ -96,12 +96,16 @@ class ServiceUnavailableError(ServiceError):
 
 
 class ServiceRefusedError(ServiceError):
-    """The service refused the request before acting on it (`code`: its error code)."""
+    """The service refused the request (`code`: its error code, see the protocol).
 
-    exit_code = 2
+    Exit 2 (nothing was done), except a request the service tried and failed (`failed`,
+    e.g. the board failed while measuring the start pose), which exits 1 as a failed
+    move does.
+    """
 
     def __init__(self, code: str, message: str) -> None:
         self.code = code
+        self.exit_code = 1 if code == "failed" else 2
         super().__init__(message)
 
 

@@ -11,10 +11,14 @@ import warnings
 
 import typer
 
+from prctl.cli.abort import abort
 from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
+from prctl.cli.move import move
 from prctl.cli.plan import plan
 from prctl.cli.run import run
+from prctl.cli.serve import serve
+from prctl.cli.status import status
 from prctl.cli.zero import zero
 
 app = typer.Typer(
@@ -29,6 +33,10 @@ app.command("run")(run)
 app.command("check-config")(check_config)
 app.command("boards")(boards)
 app.command("zero")(zero)
+app.command("serve")(serve)
+app.command("move")(move)
+app.command("status")(status)
+app.command("abort")(abort)
 
 EXIT_INTERRUPTED = 130
 

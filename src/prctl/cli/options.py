@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -11,6 +12,7 @@ RIG_HELP = "a shipped rig name (prototype, model) or a path to a rig TOML file"
 LENGTH_HELP = "a length; a bare number is in inches, or give a unit (3.5mm)"
 ANGLE_HELP = "an angle; a bare number is in radians, or give a unit (5deg)"
 TIME_HELP = "a time; a bare number is in seconds, or give a unit (1500ms)"
+SOCKET_HELP = "the service's socket (default /run/prctl/RIG.sock)"
 
 
 def length(text: str, option: str) -> float:
@@ -35,3 +37,10 @@ def rig(name: str) -> RigConfig:
     from prctl.config import load_rig
 
     return load_rig(name)
+
+
+def service_socket(rig: str, given: Path | None) -> Path:
+    """The socket a client talks to: `--socket`, else the rig's under /run/prctl."""
+    from prctl.service.client import rig_socket
+
+    return given if given is not None else rig_socket(rig)

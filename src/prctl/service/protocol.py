@@ -2,8 +2,13 @@
 
 One request a line, at most `MAX_REQUEST` bytes, validated with pydantic; one reply a
 line. Every reply has `ok`; a refused request has `error` (a short code a program can
-act on: `bad-request`, `too-large`, `busy`, `idle`, `failed`) and `message` (one line
-for a person).
+act on) and `message` (one line for a person). The codes: `bad-request` (the request
+or its values are wrong, e.g. an unreachable target: nothing moved), `too-large`,
+`busy` (a move is running, or the service is stopping), `idle` (no move to abort),
+`cancelled` (the move was aborted before its first tick: nothing moved) and `failed`
+(the service tried and failed, e.g. a board error while measuring the start pose).
+
+The socket of rig RIG is `/run/prctl/RIG.sock` (`prctl@RIG.socket`; `client.rig_socket`).
 """
 
 from __future__ import annotations

@@ -1,0 +1,57 @@
+"""`prctl serve`: the service that owns a rig's board and takes moves over a socket.
+
+Run by systemd as `prctl@RIG.service` (see systemd/README.md), or by hand; stop it
+with SIGTERM or Ctrl-C (a running move is aborted, its record kept, outputs zeroed).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from prctl.cli import options
+
+
+def serve(
+    rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
+    board: Annotated[
+        str | None, typer.Option("--board", help="board URL (default: the rig's board)")
+    ] = None,
+    socket_path: Annotated[
+        Path | None,
+        typer.Option(
+            "--socket",
+            help="socket to listen on when systemd passes none (default /run/prctl/RIG.sock)",
+        ),
+    ] = None,
+    runs_dir: Annotated[
+        Path, typer.Option("--runs-dir", help="where run directories are made")
+    ] = Path("runs"),
+    rt_priority: Annotated[
+        int | None,
+        typer.Option("--rt-priority", help="SCHED_FIFO priority and mlockall for each move"),
+    ] = None,
+) -> None:
+    """Serve the rig: moves, status, abort, zero and runs over a Unix socket (SPEC.md §9)."""
+    import logging
+
+    from prctl.boards.registry import parse_board_url
+    from prctl.errors import ConfigError
+    from prctl.runner.rt import check_priority
+    from prctl.service.client import rig_socket
+    from prctl.service.controller import MoveSettings
+    from prctl.service.daemon import serve as run_service
+
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    config = options.rig(rig)
+    if rt_priority is not None and (why := check_priority(rt_priority)) is not None:
+        raise ConfigError(f"{rt_priority} is not a valid priority: {why}", key="--rt-priority")
+    url = parse_board_url(board or config.board)
+    run_service(
+        config,
+        url,
+        socket_path or rig_socket(rig),
+        MoveSettings(runs_dir=runs_dir, board_url=url.text, rt_priority=rt_priority),
+    )

@@ -1,0 +1,97 @@
+"""The clients' side of the API: one connection, a request a line, errors as exceptions.
+
+Imports only the standard library and `prctl.errors`, so `prctl status` stays quick.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from prctl.errors import ServiceRefusedError, ServiceUnavailableError
+
+SOCKET_DIR = Path("/run/prctl")
+#: a move's reply waits for the start pose (2500 board reads on the MCC board)
+REPLY_TIMEOUT_S = 60.0
+
+
+def rig_socket(rig: str) -> Path:
+    """The default socket of a rig given as on the command line (a name, or a TOML path)."""
+    name = Path(rig).name
+    return SOCKET_DIR / f"{name.removesuffix('.toml') or 'rig'}.sock"
+
+
+class ServiceClient:
+    """A connection to the service on `path`; `call` sends a request, returns the reply."""
+
+    def __init__(self, path: Path, timeout: float = REPLY_TIMEOUT_S) -> None:
+        self.path = path
+        self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self._sock.settimeout(timeout)
+        self._buffer = b""
+        try:
+            self._sock.connect(str(path))
+        except OSError as exc:
+            self._sock.close()
+            raise self._unavailable(exc) from None
+
+    def call(self, op: str, **fields: Any) -> dict[str, Any]:
+        """The reply's fields; a refusal raises `ServiceRefusedError`."""
+        line = json.dumps({"op": op, **{k: v for k, v in fields.items() if v is not None}})
+        try:
+            self._sock.sendall(line.encode() + b"\n")
+            while b"\n" not in self._buffer:
+                chunk = self._sock.recv(65536)
+                if not chunk:
+                    raise ConnectionResetError("the service closed the connection")
+                self._buffer += chunk
+        except OSError as exc:
+            raise self._gone(exc) from None
+        reply_line, self._buffer = self._buffer.split(b"\n", 1)
+        reply: dict[str, Any] = json.loads(reply_line)
+        if not reply.get("ok"):
+            raise ServiceRefusedError(str(reply.get("error")), str(reply.get("message")))
+        return reply
+
+    def close(self) -> None:
+        self._sock.close()
+
+    def __enter__(self) -> ServiceClient:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def _unavailable(self, exc: OSError) -> ServiceUnavailableError:
+        unit = f"prctl@{self.path.stem}.socket"
+        if isinstance(exc, FileNotFoundError):
+            why = f"{self.path} does not exist"
+        elif isinstance(exc, ConnectionRefusedError):
+            why = f"nothing listens on {self.path}"
+        elif isinstance(exc, PermissionError):
+            return ServiceUnavailableError(
+                f"no permission to use {self.path}: join the prctl group "
+                "(sudo usermod -aG prctl $USER, then log in again)",
+                socket_path=str(self.path),
+            )
+        else:
+            why = f"cannot connect to {self.path} ({exc.strerror or exc})"
+        return ServiceUnavailableError(
+            f"no prctl service for this rig: {why}; start it with `sudo systemctl "
+            f"enable --now {unit}`, or give --socket",
+            socket_path=str(self.path),
+        )
+
+    def _gone(self, exc: OSError) -> ServiceUnavailableError:
+        what = "no answer in time" if isinstance(exc, TimeoutError) else str(exc)
+        return ServiceUnavailableError(
+            f"lost the prctl service on {self.path}: {what}", socket_path=str(self.path)
+        )

@@ -1,0 +1,336 @@
+"""The service's core: the board's owner and its one control thread.
+
+Every board call happens on the control thread: it runs one job at a time (a move,
+or zeroing the outputs) and feeds systemd's watchdog while idle and during a move
+(`prctl.service.watchdog`). While idle it reads the board's inputs twice a second:
+`status` then shows where the rig is, and the D/A loop-back channels prove the
+outputs are at 0 V (a board that stops answering shows there too).
+
+The API's threads never touch the board nor wait on the control thread while it runs
+a tick: they read the latest snapshot, set the move's abort flag, or hand over a job
+and wait for its answer on an event of their own.
+
+A move is the runner's `run_move`, unchanged: it measures the start pose on the
+board the service keeps open (the rig may have been moved by hand since the last
+move), plans and checks the table, and plays it with the runner's real-time settings.
+The request itself is the operator's confirmation, so there is no question; the
+request is answered once the move's first tick has run (its run directory exists), or
+with the refusal when it cannot start (nothing moved).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from prctl.boards.base import Board, Inputs
+from prctl.clock import Clock
+from prctl.config import RigConfig
+from prctl.errors import BoardError, ConfigError, MoveCancelledError, UnreachableError
+from prctl.runner import AbortRequest, MoveOptions, Progress, RunResult, Target, run_move
+from prctl.runner.control import Mode
+from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts
+from prctl.service.protocol import RequestError
+from prctl.service.records import outcome, progress_fields, read_meta
+from prctl.service.systemd import Notifier
+from prctl.service.watchdog import Pinger, WatchedBoard
+
+log = logging.getLogger("prctl.service")
+
+#: how long an API thread waits for the control thread's answer to a job
+ANSWER_TIMEOUT_S = 120.0
+#: how often the idle control thread reads the board's inputs
+IDLE_READ_S = 0.5
+
+
+@dataclass(frozen=True)
+class MoveSettings:
+    """What every move of this service shares (the `prctl serve` options)."""
+
+    runs_dir: Path
+    board_url: str
+    rt_priority: int | None = None
+
+
+@dataclass(eq=False)
+class Job:
+    """One piece of work for the control thread, and the answer for its requester."""
+
+    kind: Literal["move", "zero"]
+    target: Target | None = None
+    mode: Mode = "feedforward"
+    move_time: float | None = None
+    #: the target as requested, for the status lines
+    label: str = ""
+    abort: AbortRequest = field(default_factory=AbortRequest)
+    #: the latest snapshot, stored by the loop's thread (a reference swap)
+    progress: Progress | None = None
+    run_dir: str | None = None
+    answered: threading.Event = field(default_factory=threading.Event)
+    answer: dict[str, Any] | None = None
+    refusal: RequestError | None = None
+
+    def reply(self, **answer: Any) -> None:
+        if not self.answered.is_set():
+            self.answer = answer
+            self.answered.set()
+
+    def refuse(self, code: str, message: str) -> None:
+        if not self.answered.is_set():
+            self.refusal = RequestError(code, message)
+            self.answered.set()
+
+    def wait(self) -> dict[str, Any]:
+        if not self.answered.wait(ANSWER_TIMEOUT_S):
+            raise RequestError(
+                "failed", f"no answer from the control thread in {ANSWER_TIMEOUT_S:g} s"
+            )
+        if self.refusal is not None:
+            raise self.refusal
+        assert self.answer is not None
+        return self.answer
+
+
+class Controller:
+    def __init__(
+        self,
+        rig: RigConfig,
+        board: Board,
+        clock: Clock,
+        notifier: Notifier,
+        settings: MoveSettings,
+    ) -> None:
+        self.rig = rig
+        self.settings = settings
+        self._clock = clock
+        self._notifier = notifier
+        self._ping = Pinger(notifier, notifier.watchdog_interval)
+        self._board = WatchedBoard(board, self._ping)
+        self._wake = threading.Condition()
+        self._job: Job | None = None
+        self._last: dict[str, Any] | None = None
+        #: the latest idle read: (time.monotonic(), volts), or the board's error
+        self._idle: tuple[float, Inputs] | None = None
+        self._board_error: str | None = None
+        self._stopping = False
+        self._thread = threading.Thread(target=self._run, name="prctl-control", daemon=True)
+
+    # -- the API's side: quick, never blocks the control thread -----------------------
+
+    def start(self) -> None:
+        self._thread.start()
+
+    @property
+    def alive(self) -> bool:
+        return self._thread.is_alive()
+
+    def move(
+        self, target: Target, mode: Mode, move_time: float | None, label: str
+    ) -> dict[str, Any]:
+        """Start a move; returns once its first tick ran, or raises the refusal."""
+        return self._submit(Job("move", target, mode, move_time, label)).wait()
+
+    def zero(self) -> dict[str, Any]:
+        return self._submit(Job("zero")).wait()
+
+    def abort(self, reason: str) -> dict[str, Any]:
+        with self._wake:
+            job = self._job
+        if job is None or job.kind != "move":
+            raise RequestError("idle", "no move is running; nothing to abort")
+        job.abort.request(reason)
+        return {"aborting": True, "run_dir": job.run_dir}
+
+    def status(self) -> dict[str, Any]:
+        with self._wake:
+            job, last, stopping = self._job, self._last, self._stopping
+        reply: dict[str, Any] = {
+            "state": "idle" if job is None else "moving" if job.kind == "move" else "zeroing",
+            "stopping": stopping,
+            "rig": self.rig.name,
+            "board": self.settings.board_url,
+            "board_error": self._board_error,
+            "inputs": self._idle_inputs() if job is None else None,
+            "last": last,
+        }
+        if job is not None and job.kind == "move":
+            assert job.target is not None
+            progress = job.progress
+            reply["move"] = {
+                "run_dir": job.run_dir,
+                "label": job.label,
+                "target": {"x_m": job.target.x_m, "y_m": job.target.y_m},
+                "mode": job.mode,
+                "aborting": job.abort.is_set(),
+                "progress": None if progress is None else progress_fields(progress),
+            }
+        return reply
+
+    def stop(self, reason: str, timeout: float | None = None) -> None:
+        """Refuse new work, abort the move (its record is kept), end the control thread
+        (waiting at most `timeout`: see `alive`)."""
+        with self._wake:
+            self._stopping = True
+            job = self._job
+            self._wake.notify_all()
+        if job is not None:
+            job.abort.request(reason)
+        if self._thread.is_alive():
+            self._thread.join(timeout)
+
+    def _idle_inputs(self) -> dict[str, Any] | None:
+        idle = self._idle
+        if idle is None:
+            return None
+        read_at, volts = idle
+        pose = pose_from_volts(self.rig, volts[THETA_POT], volts[XOA_POT])
+        return {
+            "age_s": time.monotonic() - read_at,
+            "ai_v": list(volts),
+            "theta_rad": pose.theta,
+            "xoa_m": pose.xoa,
+        }
+
+    def _submit(self, job: Job) -> Job:
+        with self._wake:
+            if self._stopping:
+                raise RequestError("busy", "the service is stopping")
+            current = self._job
+            if current is not None:
+                what = f"a move is running ({current.run_dir or 'measuring the start pose'})"
+                if current.kind == "zero":
+                    what = "the outputs are being zeroed"
+                raise RequestError("busy", f"{what}; wait for it to end, or abort it")
+            self._job = job
+            self._wake.notify_all()
+        return job
+
+    # -- the control thread -----------------------------------------------------------
+
+    def _run(self) -> None:
+        while True:
+            with self._wake:
+                if self._job is None and not self._stopping:
+                    due = self._ping.until_due()
+                    self._wake.wait(IDLE_READ_S if due is None else min(due, IDLE_READ_S))
+                job, stopping = self._job, self._stopping
+            self._ping()
+            if job is not None:
+                try:
+                    self._do(job)
+                finally:
+                    job.refuse("failed", "the job ended without an answer")
+                    with self._wake:
+                        self._job = None
+            elif stopping:
+                return
+            else:
+                self._read_idle()
+
+    def _read_idle(self) -> None:
+        try:
+            volts = self._board.read_inputs()
+        except BoardError as exc:
+            if self._board_error != str(exc):
+                log.error("the board failed while idle: %s", exc)
+            self._board_error = str(exc)
+            return
+        self._board_error = None
+        self._idle = (time.monotonic(), volts)
+
+    def _do(self, job: Job) -> None:
+        if job.kind == "zero":
+            try:
+                self._board.zero()
+            except BoardError as exc:
+                job.refuse("failed", f"board error: {exc}")
+                return
+            log.info("outputs zeroed on request")
+            job.reply(zeroed=True)
+            return
+        self._move(job)
+
+    def _move(self, job: Job) -> None:
+        assert job.target is not None
+        self._notifier.status(f"moving to {job.label}: measuring the start pose")
+        log.info("move to %s (%s): measuring the start pose", job.label, job.mode)
+        options = MoveOptions(
+            mode=job.mode,
+            move_time=job.move_time,
+            rt_priority=self.settings.rt_priority,
+            runs_dir=self.settings.runs_dir,
+            board_url=self.settings.board_url,
+        )
+        try:
+            result = run_move(
+                self.rig,
+                self._board,
+                self._clock,
+                job.target,
+                options,
+                abort=job.abort,
+                progress=lambda p: self._on_progress(job, p),
+            )
+        except (ConfigError, UnreachableError) as exc:
+            self._refused(job, "bad-request", str(exc))
+        except MoveCancelledError as exc:
+            self._refused(job, "cancelled", str(exc))
+        except BoardError as exc:
+            self._refused(job, "failed", f"board error: {exc}")
+            self._zero_quietly()
+        except Exception as exc:
+            # run_move re-raises an unexpected error once the record is saved
+            log.exception("move to %s failed", job.label)
+            self._zero_quietly()
+            self._refused(job, "failed", f"{type(exc).__name__}: {exc}")
+            if job.run_dir is not None:
+                self._finished(job, Path(job.run_dir), None)
+        else:
+            self._finished(job, result.run_dir, result)
+
+    def _on_progress(self, job: Job, progress: Progress) -> None:
+        """Runs on the loop's thread: store, and at a stage change tell systemd."""
+        previous = job.progress
+        job.progress = progress
+        if progress.run_dir is not None and job.run_dir is None:
+            job.run_dir = progress.run_dir
+            job.reply(state="started", run_dir=progress.run_dir)
+        changed = previous is None or previous.stage != progress.stage
+        if changed and progress.stage in ("move", "settle"):
+            verb = "moving to" if progress.stage == "move" else "settling at"
+            self._notifier.status(f"{verb} {job.label}: {progress.run_dir}")
+
+    def _refused(self, job: Job, code: str, message: str) -> None:
+        log.info("move to %s refused (%s): %s", job.label, code, message)
+        job.refuse(code, message)
+        self._notifier.status(self._idle_status())
+
+    def _finished(self, job: Job, run_dir: Path, result: RunResult | None) -> None:
+        meta = result.meta if result is not None else read_meta(run_dir)
+        if meta is not None:
+            exit_code = result.exit_code if result is not None else 1
+            done = outcome(run_dir, meta, exit_code)
+            with self._wake:
+                self._last = done
+            log.info("move to %s %s", job.label, " | ".join(done["summary"]))
+        self._notifier.status(self._idle_status())
+
+    def _idle_status(self) -> str:
+        last = self._last
+        if last is None:
+            return "idle: board open, outputs zeroed"
+        error = last.get("error_pu") or {}
+        figures = ""
+        if error.get("x") is not None and error.get("y") is not None:
+            figures = f", error x {error['x'] * 100:+.2f} %, y {error['y'] * 100:+.2f} %"
+        return f"idle; last move {last['status']}{figures} ({last['dir']})"
+
+    def _zero_quietly(self) -> None:
+        try:
+            self._board.zero()
+        except BoardError as exc:
+            log.error("zeroing the outputs failed: %s", exc)

@@ -1,0 +1,94 @@
+"""Moves and runs as the API reports them: JSON-ready dicts built from `meta.json`.
+
+A run's record is its directory; `run_record` is the short form the `runs` request
+lists, `outcome` adds what a client needs to end like `prctl run` (exit code, zeroed
+outputs, the closing summary). Non-finite numbers become null (the replies are strict
+JSON).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from prctl.runner.abort import EXIT_ABORTED
+from prctl.runner.meta import Meta
+from prctl.runner.progress import Progress
+from prctl.runner.recorder import json_ready
+from prctl.runner.view import summary_lines
+
+
+def progress_fields(progress: Progress) -> dict[str, Any]:
+    fields: dict[str, Any] = json_ready(asdict(progress))
+    return fields
+
+
+def progress_from_fields(fields: dict[str, Any]) -> Progress:
+    """The inverse of `progress_fields` (null back to NaN); unknown keys are ignored."""
+    known: dict[str, Any] = {}
+    for name, spec in Progress.__dataclass_fields__.items():
+        if name in fields:
+            value = fields[name]
+            is_float = isinstance(spec.default, float)
+            known[name] = float("nan") if value is None and is_float else value
+    return Progress(**known)
+
+
+def run_record(run_dir: Path, meta: Meta) -> dict[str, Any]:
+    record: dict[str, Any] = json_ready(
+        {
+            "dir": str(run_dir),
+            "status": meta.get("status"),
+            "reason": meta.get("reason"),
+            "mode": meta.get("mode"),
+            "target": meta.get("target"),
+            "error_pu": meta.get("error_pu"),
+            "started": (meta.get("times") or {}).get("started"),
+        }
+    )
+    return record
+
+
+def outcome(run_dir: Path, meta: Meta, exit_code: int) -> dict[str, Any]:
+    """A finished run for `status`'s `last`: the record, exit code and closing summary."""
+    return run_record(run_dir, meta) | {
+        "exit_code": exit_code,
+        "outputs_zeroed": bool(meta.get("outputs_zeroed")),
+        "summary": summary_lines(meta),
+    }
+
+
+def read_meta(run_dir: Path) -> Meta | None:
+    """A run's `meta.json`, or None when it cannot be read (not a run, or half made)."""
+    try:
+        meta = json.loads((run_dir / "meta.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return meta if isinstance(meta, dict) else None
+
+
+def outcome_from_record(run_dir: Path) -> dict[str, Any] | None:
+    """The outcome read back from disk (for a client that lost the service mid-move)."""
+    meta = read_meta(run_dir)
+    if meta is None or meta.get("status") == "running":
+        return None
+    return outcome(run_dir, meta, 0 if meta.get("status") == "completed" else EXIT_ABORTED)
+
+
+def recent_runs(runs_dir: Path, rig: str, limit: int) -> list[dict[str, Any]]:
+    """The newest `limit` runs of `rig` under `runs_dir` (directory names sort by time)."""
+    try:
+        dirs = sorted((p for p in runs_dir.iterdir() if p.is_dir()), reverse=True)
+    except OSError:
+        return []
+    records = []
+    for run_dir in dirs:
+        meta = read_meta(run_dir)
+        if meta is None or meta.get("rig") != rig:
+            continue
+        records.append(run_record(run_dir, meta))
+        if len(records) == limit:
+            break
+    return records
