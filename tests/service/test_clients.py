@@ -1,0 +1,148 @@
+"""`prctl move`, `status` and `abort` against a live service, as an operator runs them."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.service.live import MOVE_TIME, Service, wait_until
+from tests.sim.runs import meta
+from tests.unit.cli import one_error_line, prctl
+
+
+def client(service: Service, command: str, *args: str) -> subprocess.CompletedProcess[str]:
+    return prctl(command, "--socket", service.socket, *args)
+
+
+class MoveClient:
+    """`prctl move` running in the background, to interrupt or abort from outside."""
+
+    def __init__(self, service: Service, *args: str) -> None:
+        self.service = service
+        self.process = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "prctl",
+                "move",
+                "--rig",
+                "fast",
+                "--socket",
+                str(service.socket),
+                "--x",
+                "0.1378",
+                "--y",
+                "0.1378",
+                *args,
+            ],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+
+    def wait_moving(self) -> str:
+        """The run directory, once the move's loop is running."""
+        found: list[str] = []
+
+        def moving() -> bool:
+            move = self.service.call("status").get("move")
+            if move and move["run_dir"] and (move["progress"] or {}).get("stage") == "move":
+                found.append(move["run_dir"])
+            return bool(found)
+
+        wait_until(moving, 20, "the client's move to start")
+        return found[0]
+
+    def finish(self) -> tuple[int, str, str]:
+        out, err = self.process.communicate(timeout=30)
+        return self.process.returncode, out, err
+
+
+def test_move_completes_and_prints_the_run_dir(service: Service) -> None:
+    result = client(
+        service, "move", "--rig", "fast", "--x", "0.1378", "--y", "0.1378", "--move-time", MOVE_TIME
+    )
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.strip().splitlines()
+    run_dir = Path(lines[-1])
+    assert lines[0] == f"moving: {run_dir}"
+    assert "completed" in lines
+    assert "outputs zeroed: yes" in lines
+    assert meta(run_dir)["status"] == "completed"
+    status = client(service, "status")
+    assert status.returncode == 0
+    assert status.stdout.splitlines()[0] == "fast (board sim://): idle"
+    assert f"last move: completed ({run_dir})" in status.stdout
+
+
+def test_status_while_moving_and_abort_ends_the_move_client_with_1(service: Service) -> None:
+    mover = MoveClient(service, "--move-time", "3 s")
+    run_dir = mover.wait_moving()
+    status = client(service, "status")
+    assert status.returncode == 0
+    lines = status.stdout.splitlines()
+    assert lines[0] == "fast (board sim://): moving"
+    assert lines[1] == f"move to x=0.1378, y=0.1378 (feedforward): {run_dir}"
+    assert lines[2].startswith("t=") and " move " in lines[2]
+    as_json = json.loads(client(service, "status", "--json").stdout)
+    assert as_json["state"] == "moving" and as_json["move"]["run_dir"] == run_dir
+
+    aborted = client(service, "abort")
+    assert aborted.returncode == 0, aborted.stderr
+    assert "aborted: abort requested over the API" in aborted.stdout
+    assert aborted.stdout.strip().splitlines()[-1] == run_dir
+    code, out, err = mover.finish()
+    assert code == 1, err
+    assert "aborted: abort requested over the API" in out
+    assert "outputs zeroed: yes" in out
+    assert out.strip().splitlines()[-1] == run_dir
+
+    nothing = client(service, "abort")
+    assert nothing.returncode == 2
+    assert one_error_line(nothing) == "error: no move is running; nothing to abort"
+
+
+def test_ctrl_c_on_the_move_client_aborts_the_move_and_exits_130(service: Service) -> None:
+    mover = MoveClient(service, "--move-time", "3 s")
+    run_dir = mover.wait_moving()
+    mover.process.send_signal(signal.SIGINT)
+    code, out, err = mover.finish()
+    assert code == 130, err
+    m = meta(Path(run_dir))
+    assert m["status"] == "aborted" and m["outputs_zeroed"] is True
+    assert out.strip().splitlines()[-1] == run_dir
+    assert service.call("status")["state"] == "idle"
+
+
+def test_a_refused_move_exits_2_with_the_services_line(service: Service) -> None:
+    result = client(service, "move", "--rig", "fast", "--x", "0.1", "--y", "2")
+    assert result.returncode == 2
+    assert "out of reach" in one_error_line(result)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("status",),
+        ("abort",),
+        ("move", "--rig", "fast", "--x", "0.1", "--y", "0.1"),
+    ],
+)
+def test_no_service_is_one_clear_line_and_exit_2(tmp_path: Path, args: tuple[str, ...]) -> None:
+    result = prctl(*args, "--socket", tmp_path / "none.sock")
+    assert result.returncode == 2
+    line = one_error_line(result)
+    assert f"no prctl service for this rig: {tmp_path / 'none.sock'} does not exist" in line
+    assert "systemctl enable --now prctl@none.socket" in line
+
+
+def test_the_default_socket_is_the_rigs_under_run_prctl() -> None:
+    result = prctl("status", "--rig", "no-such-rig")
+    assert result.returncode == 2
+    assert "/run/prctl/no-such-rig.sock" in one_error_line(result)

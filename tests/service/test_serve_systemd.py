@@ -1,0 +1,89 @@
+"""`prctl serve` under a test acting as systemd: READY, watchdog pings, STATUS, STOPPING."""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tests.service.live import Service, wait_until
+from tests.sim.runs import meta, samples
+
+#: WATCHDOG_USEC of the shared service (conftest): pings are due every 0.5 s
+INTERVAL_S = 0.5
+
+
+def assert_regular(pings: list[float], least: int) -> None:
+    assert len(pings) >= least, pings
+    gaps = np.diff(pings)
+    # due every interval; late by at most a tick (moving) or a wake-up (idle)
+    assert np.all(gaps > INTERVAL_S - 0.03), gaps
+    assert np.all(gaps < INTERVAL_S + 0.1), gaps
+
+
+def test_ready_then_regular_pings_while_idle_and_during_a_move(service: Service) -> None:
+    ready = service.wait_ready()
+    assert any(
+        line.startswith("STATUS=idle: board sim:// open") for _, line in service.notify.lines()
+    )
+    idle_from = max(ready, time.monotonic())
+    time.sleep(4 * INTERVAL_S)
+    assert_regular(service.notify.pings(idle_from, time.monotonic()), least=3)
+
+    run_dir = service.start_move()
+    moving_from = time.monotonic()
+    service.wait_idle()
+    moving_until = time.monotonic()
+    assert moving_until - moving_from > 2 * INTERVAL_S  # the move outlasts two intervals
+    # the pings around the move: the last idle one, those from the loop, the next idle
+    time.sleep(INTERVAL_S + 0.1)
+    pings = service.notify.pings(moving_from - INTERVAL_S, moving_until + INTERVAL_S)
+    assert_regular(pings, least=4)
+    lines = [line for _, line in service.notify.lines(moving_from - INTERVAL_S)]
+    assert f"STATUS=moving to x=0.1378, y=0.1378: {run_dir}" in lines
+    assert any(
+        line.startswith("STATUS=idle; last move completed, error x") and str(run_dir) in line
+        for line in lines
+    ), lines
+
+
+def test_sigterm_mid_move_aborts_it_keeps_the_record_and_exits_0(tmp_path: Path) -> None:
+    live = Service(tmp_path)
+    try:
+        live.wait_ready()
+        run_dir = live.start_move(move_time="3 s")
+        time.sleep(0.5)
+        signalled = time.monotonic()
+        code = live.stop(signal.SIGTERM)
+    finally:
+        live.kill()
+    assert code == 0, live.output()
+    lines = [line for _, line in live.notify.lines(signalled)]
+    assert lines[:2] == [
+        "STOPPING=1",
+        "STATUS=stopping (SIGTERM): aborting any move, zeroing the outputs",
+    ]
+    assert lines[-1] == "STATUS=stopped: outputs zeroed"
+    m = meta(run_dir)
+    assert m["status"] == "aborted"
+    assert m["reason"] == "SIGTERM received: the service is stopping"
+    assert m["outputs_zeroed"] is True
+    s = samples(run_dir)
+    assert 30 < len(s["t_s"]) < m["timing"]["table_ticks"]  # stopped mid-move
+    assert "stopped: outputs zeroed" in live.output()[1]
+
+
+def test_sigterm_when_idle_exits_0_and_removes_its_socket(tmp_path: Path) -> None:
+    live = Service(tmp_path, watchdog_usec=None)
+    try:
+        live.wait_ready()
+        wait_until(live.socket.exists, 5, "the socket")
+        assert live.call("status")["state"] == "idle"
+        code = live.stop(signal.SIGTERM)
+    finally:
+        live.kill()
+    assert code == 0, live.output()
+    assert not live.socket.exists()
+    assert "WATCHDOG=1" not in [line for _, line in live.notify.lines()]  # none asked for
