@@ -22,7 +22,7 @@ FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms
     [
         ("ai-error", "failed", "board error: simulated fault: the A/D read failed"),
         ("ao-error", "failed", "board error: simulated fault: the D/A write failed"),
-        ("stuck-pot", "aborted", "both potentiometer readings frozen"),
+        ("stuck-pot", "aborted", "both potentiometer readings unchanged"),
         ("runaway", "aborted", "theta = "),
     ],
 )
@@ -113,6 +113,7 @@ def test_a_non_interactive_stdin_without_yes_is_refused(tmp_path: Path) -> None:
         (("--mode", "bang-bang"), "--mode"),
         (("--rt-priority", "0"), "--rt-priority"),
         (("--board", "sim://?fault=melt"), "unknown fault"),
+        (("--board", "uldaq://"), "--virtual-time"),  # simulated time is for sim:// only
     ],
 )
 def test_bad_input_exits_2_before_anything_moves(

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from types import TracebackType
-from typing import Protocol
+from typing import Protocol, Self
 
 from prctl.errors import BoardError
 
@@ -113,7 +113,7 @@ class BoardBase:
             self._closed = True
             self._release()
 
-    def __enter__(self) -> BoardBase:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(

@@ -29,8 +29,8 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 app.command("plan")(plan)
-app.command("run")(run)
 app.command("check-config")(check_config)
+app.command("run")(run)
 app.command("boards")(boards)
 app.command("zero")(zero)
 app.command("serve")(serve)
