@@ -75,14 +75,21 @@ class Job:
     refusal: RequestError | None = None
 
     def reply(self, **answer: Any) -> None:
+        """Answer at once (a move that has started)."""
         if not self.answered.is_set():
             self.answer = answer
             self.answered.set()
 
     def refuse(self, code: str, message: str) -> None:
-        if not self.answered.is_set():
+        """The answer when the job ends, unless it was answered already."""
+        if self.answer is None and self.refusal is None:
             self.refusal = RequestError(code, message)
-            self.answered.set()
+
+    def close(self) -> None:
+        """Deliver the answer: called once the controller is free for the next job, so
+        that a client told of a refusal may send its next request at once."""
+        self.refuse("failed", "the job ended without an answer")
+        self.answered.set()
 
     def wait(self) -> dict[str, Any]:
         if not self.answered.wait(ANSWER_TIMEOUT_S):
@@ -223,9 +230,9 @@ class Controller:
                 try:
                     self._do(job)
                 finally:
-                    job.refuse("failed", "the job ended without an answer")
                     with self._wake:
                         self._job = None
+                    job.close()
             elif stopping:
                 return
             else:
@@ -250,7 +257,7 @@ class Controller:
                 job.refuse("failed", f"board error: {exc}")
                 return
             log.info("outputs zeroed on request")
-            job.reply(zeroed=True)
+            job.answer = {"zeroed": True}
             return
         self._move(job)
 
