@@ -86,4 +86,6 @@ def cli_quantity(text: str, *, bare_unit: str, si_unit: str, option: str) -> flo
         number = float(text)
     except ValueError:
         return to_si(text, si_unit, key=option)
+    if not math.isfinite(number):
+        raise ConfigError(f"{text!r} is not a finite quantity", key=option)
     return to_si(f"{number!r} {bare_unit}", si_unit, key=option)

@@ -36,7 +36,7 @@ class ServiceClient:
             self._sock.connect(str(path))
         except OSError as exc:
             self._sock.close()
-            raise self._unavailable(exc) from None
+            raise unavailable(path, exc) from None
 
     def call(self, op: str, **fields: Any) -> dict[str, Any]:
         """The reply's fields; a refusal raises `ServiceRefusedError`."""
@@ -70,28 +70,29 @@ class ServiceClient:
     ) -> None:
         self.close()
 
-    def _unavailable(self, exc: OSError) -> ServiceUnavailableError:
-        unit = f"prctl@{self.path.stem}.socket"
-        if isinstance(exc, FileNotFoundError):
-            why = f"{self.path} does not exist"
-        elif isinstance(exc, ConnectionRefusedError):
-            why = f"nothing listens on {self.path}"
-        elif isinstance(exc, PermissionError):
-            return ServiceUnavailableError(
-                f"no permission to use {self.path}: join the prctl group "
-                "(sudo usermod -aG prctl $USER, then log in again)",
-                socket_path=str(self.path),
-            )
-        else:
-            why = f"cannot connect to {self.path} ({exc.strerror or exc})"
-        return ServiceUnavailableError(
-            f"no prctl service for this rig: {why}; start it with `sudo systemctl "
-            f"enable --now {unit}`, or give --socket",
-            socket_path=str(self.path),
-        )
-
     def _gone(self, exc: OSError) -> ServiceUnavailableError:
         what = "no answer in time" if isinstance(exc, TimeoutError) else str(exc)
         return ServiceUnavailableError(
             f"lost the prctl service on {self.path}: {what}", socket_path=str(self.path)
         )
+
+
+def unavailable(path: Path, exc: OSError) -> ServiceUnavailableError:
+    """Why nothing answers on `path`, and what to do about it, in one line."""
+    if isinstance(exc, PermissionError):
+        return ServiceUnavailableError(
+            f"no permission to use {path}: join the prctl group "
+            "(sudo usermod -aG prctl $USER, then log in again)",
+            socket_path=str(path),
+        )
+    if isinstance(exc, FileNotFoundError):
+        why = f"{path} does not exist"
+    elif isinstance(exc, ConnectionRefusedError):
+        why = f"nothing listens on {path}"
+    else:
+        why = f"cannot connect to {path} ({exc.strerror or exc})"
+    return ServiceUnavailableError(
+        f"no prctl service for this rig: {why}; start it with `sudo systemctl "
+        f"enable --now prctl@{path.stem}.socket`, or give --socket",
+        socket_path=str(path),
+    )

@@ -6,19 +6,24 @@ import contextlib
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from prctl.errors import ServiceError, ServiceRefusedError, ServiceUnavailableError
 from prctl.runner.abort import AbortRequest
 from prctl.runner.progress import Progress
-from prctl.service.client import ServiceClient
 from prctl.service.records import outcome_from_record, progress_from_fields
 
 POLL_S = 0.25
 
 
+class Caller(Protocol):
+    """What following needs of a client (`prctl.service.client.ServiceClient`)."""
+
+    def call(self, op: str, **fields: Any) -> dict[str, Any]: ...
+
+
 def follow_move(
-    client: ServiceClient,
+    client: Caller,
     run_dir: str,
     on_progress: Callable[[Progress], None],
     abort: AbortRequest | None = None,

@@ -1,0 +1,160 @@
+"""The controller in-process: jobs, answers, refusals, idle reads; moves in virtual time."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+
+from prctl.boards.registry import open_board
+from prctl.boards.sim import SimBoard
+from prctl.clock import VirtualClock
+from prctl.config import RigConfig, load_rig
+from prctl.errors import BoardError
+from prctl.moveplan import home_pose
+from prctl.runner import Target
+from prctl.service.controller import Controller, MoveSettings
+from prctl.service.protocol import RequestError, ok
+from prctl.service.systemd import Notifier
+from prctl.service.watchdog import WatchedBoard
+from tests.service.live import wait_until
+
+IN = 0.0254
+THESIS = Target(0.1378 * IN, 0.1378 * IN)
+
+
+class ReadHook:
+    """Called before every read of the board (as a `WatchedBoard`'s hook): runs `each`,
+    and fails the read while `failing` is set."""
+
+    def __init__(self) -> None:
+        self.failing = False
+        self.each: Callable[[], object] | None = None
+
+    def __call__(self) -> None:
+        if self.each is not None:
+            self.each()
+        if self.failing:
+            raise BoardError("injected A/D failure")
+
+
+@pytest.fixture(scope="module")
+def rig() -> RigConfig:
+    return load_rig("prototype")
+
+
+@pytest.fixture
+def clock() -> VirtualClock:
+    # Moves on the simulated rig in virtual time run as fast as the CPU allows.
+    return VirtualClock()
+
+
+@pytest.fixture
+def sim(rig: RigConfig, clock: VirtualClock) -> Iterator[SimBoard]:
+    board = open_board("sim://", rig, clock)
+    assert isinstance(board, SimBoard)
+    with board:
+        yield board
+
+
+@pytest.fixture
+def hook() -> ReadHook:
+    return ReadHook()
+
+
+@pytest.fixture
+def controller(
+    rig: RigConfig, clock: VirtualClock, sim: SimBoard, hook: ReadHook, tmp_path: Path
+) -> Iterator[Controller]:
+    board = WatchedBoard(sim, hook)
+    ctl = Controller(rig, board, clock, Notifier({}), MoveSettings(tmp_path, "sim://"))
+    ctl.start()
+    yield ctl
+    ctl.stop("test over", timeout=10)
+    assert not ctl.alive
+
+
+def test_a_move_is_answered_once_started_and_ends_as_the_last_outcome(
+    controller: Controller,
+) -> None:
+    reply = controller.move(THESIS, "feedforward", None, "the thesis's point")
+    assert reply["state"] == "started"
+    run_dir = Path(reply["run_dir"])
+    assert (run_dir / "meta.json").exists()
+    wait_until(lambda: controller.status()["state"] == "idle", 30, "the move to end")
+    status = controller.status()
+    last = status["last"]
+    assert (last["dir"], last["status"], last["exit_code"]) == (str(run_dir), "completed", 0)
+    assert last["summary"][0] == "completed"
+    assert last["target"] == {"x_m": THESIS.x_m, "y_m": THESIS.y_m}
+    ok(**status)  # strict JSON: no NaN anywhere
+
+
+def test_a_status_mid_move_is_strict_json(controller: Controller, hook: ReadHook) -> None:
+    seen: list[bytes] = []
+    # at every board read of the move, a status as the API encodes it (NaN would raise)
+    hook.each = lambda: seen.append(ok(**controller.status()))
+    controller.move(THESIS, "feedforward", None, "thesis")
+    wait_until(lambda: controller.status()["state"] == "idle", 30, "the move to end")
+    hook.each = None
+    moving = [reply for reply in seen if b'"state":"moving"' in reply]
+    assert len(moving) > 300
+    assert b'"stage":"start"' in moving[0] and b'"stage":"settle"' in moving[-1]
+
+
+def test_a_refused_move_frees_the_controller_before_the_answer(controller: Controller) -> None:
+    with pytest.raises(RequestError) as info:
+        controller.move(Target(0.0, 2 * IN), "feedforward", None, "out of reach")
+    assert info.value.code == "bad-request"
+    assert "out of reach" in info.value.message
+    # the next request is served at once, not refused as busy
+    assert controller.status()["state"] == "idle"
+    assert controller.zero() == {"zeroed": True}
+
+
+def test_a_board_failure_before_the_first_tick_fails_the_request(
+    controller: Controller, hook: ReadHook
+) -> None:
+    hook.failing = True
+    with pytest.raises(RequestError) as info:
+        controller.move(THESIS, "feedforward", None, "thesis")
+    assert info.value.code == "failed"
+    assert info.value.message == "board error: injected A/D failure"
+    assert controller.status()["last"] is None  # no run was made
+
+
+def test_abort_with_no_move_is_refused_idle(controller: Controller) -> None:
+    with pytest.raises(RequestError) as info:
+        controller.abort("why not")
+    assert info.value.code == "idle"
+
+
+def test_idle_reads_show_the_pose_the_loopback_and_a_failing_board(
+    rig: RigConfig, controller: Controller, sim: SimBoard, hook: ReadHook
+) -> None:
+    wait_until(lambda: controller.status()["inputs"] is not None, 3, "an idle read")
+    inputs = controller.status()["inputs"]
+    assert inputs["ai_v"][0] == inputs["ai_v"][2] == 0.0
+    assert inputs["theta_rad"] == pytest.approx(0.0, abs=1e-3)
+    assert inputs["xoa_m"] == pytest.approx(home_pose(rig).xoa, abs=1e-4)
+    sim.write_outputs(1.25, -0.5)  # as if the D/A were left driving
+
+    def loopback() -> bool:
+        ai = controller.status()["inputs"]["ai_v"]
+        return bool([ai[0], ai[2]] == pytest.approx([1.25, -0.5], abs=0.01))
+
+    wait_until(loopback, 3, "the D/A read back")
+    hook.failing = True
+    wait_until(lambda: controller.status()["board_error"] is not None, 3, "the failure")
+    assert controller.status()["board_error"] == "injected A/D failure"
+    hook.failing = False
+    wait_until(lambda: controller.status()["board_error"] is None, 3, "the recovery")
+
+
+def test_after_stop_new_work_is_refused(controller: Controller) -> None:
+    controller.stop("stopping for the test", timeout=10)
+    assert not controller.alive
+    with pytest.raises(RequestError) as info:
+        controller.zero()
+    assert (info.value.code, info.value.message) == ("busy", "the service is stopping")

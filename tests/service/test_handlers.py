@@ -1,0 +1,38 @@
+"""A move request's values read as the command line reads them, or a bad-request."""
+
+from __future__ import annotations
+
+import pytest
+
+from prctl.service.handlers import MAX_MOVE_TIME_S, parse_move
+from prctl.service.protocol import MoveRequest, RequestError
+
+IN = 0.0254
+
+
+def request(**fields: str) -> MoveRequest:
+    return MoveRequest(op="move", **({"x": "0.1378", "y": "0.1378"} | fields))
+
+
+def test_bare_numbers_are_inches_and_seconds_units_are_converted() -> None:
+    target, move_time = parse_move(request(y="3.5 mm", move_time="1500ms"))
+    assert target.x_m == pytest.approx(0.1378 * IN)
+    assert target.y_m == pytest.approx(0.0035)
+    assert move_time == pytest.approx(1.5)
+    assert parse_move(request())[1] is None  # the rig's own move time
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"x": "inf"}, "x: 'inf' is not a finite quantity"),
+        ({"y": "3 V"}, "y: '3 V' has the wrong dimension"),
+        ({"move_time": "-1"}, "move_time: '-1' is outside"),
+        ({"move_time": f"{MAX_MOVE_TIME_S + 1} s"}, "is outside"),
+    ],
+)
+def test_bad_values_are_one_line_bad_requests(fields: dict[str, str], message: str) -> None:
+    with pytest.raises(RequestError) as info:
+        parse_move(request(**fields))
+    assert info.value.code == "bad-request"
+    assert info.value.message.startswith(message)

@@ -1,0 +1,80 @@
+"""Runs as the API reports them: short records, outcomes, progress through strict JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from prctl.runner.progress import Progress
+from prctl.service.protocol import ok
+from prctl.service.records import (
+    outcome_from_record,
+    progress_fields,
+    progress_from_fields,
+    recent_runs,
+)
+
+
+def write_run(runs: Path, name: str, rig: str, status: str = "completed") -> Path:
+    run_dir = runs / name
+    run_dir.mkdir(parents=True)
+    meta: dict[str, Any] = {
+        "status": status,
+        "reason": "",
+        "mode": "feedforward",
+        "rig": rig,
+        "target": {"x_m": 0.0035, "y_m": 0.0035},
+        "error_pu": {"x": 0.01, "y": None},
+        "times": {"started": f"{name} started"},
+        "final": None,
+        "timing": {"period_s": 0.01, "ticks": 10, "table_ticks": 8, "settle_ticks": 2},
+        "clipped_samples": {"total": 0},
+        "outputs_zeroed": True,
+    }
+    (run_dir / "meta.json").write_text(json.dumps(meta))
+    return run_dir
+
+
+def test_progress_survives_strict_json() -> None:
+    start = Progress("start")  # joints and outputs still NaN
+    line = ok(progress=progress_fields(start))  # allow_nan=False: would raise on NaN
+    back = progress_from_fields(json.loads(line)["progress"])
+    assert back.stage == "start" and math.isnan(back.theta_rad) and math.isnan(back.ao1_v)
+    moving = Progress("move", 5, 10, 0.05, 0.1, 0.08, 0.1, 0.08, 1.5, -0.5, 1e-5, 0, run_dir="/r")
+    assert progress_from_fields(progress_fields(moving) | {"later": 1}) == moving
+
+
+def test_recent_runs_are_this_rigs_newest_first(tmp_path: Path) -> None:
+    for name, rig in [
+        ("20260101-100000-fast", "fast"),
+        ("20260101-110000-other", "other"),
+        ("20260101-120000-fast", "fast"),
+        ("20260101-120000-fast-2", "fast"),
+    ]:
+        write_run(tmp_path, name, rig)
+    (tmp_path / "20260101-130000-fast").mkdir()  # no meta.json: not a run (yet)
+    (tmp_path / "notes.txt").write_text("not a run")
+    runs = recent_runs(tmp_path, "fast", 2)
+    assert [Path(r["dir"]).name for r in runs] == ["20260101-120000-fast-2", "20260101-120000-fast"]
+    assert runs[0] == {
+        "dir": str(tmp_path / "20260101-120000-fast-2"),
+        "status": "completed",
+        "reason": "",
+        "mode": "feedforward",
+        "target": {"x_m": 0.0035, "y_m": 0.0035},
+        "error_pu": {"x": 0.01, "y": None},
+        "started": "20260101-120000-fast-2 started",
+    }
+    assert len(recent_runs(tmp_path, "fast", 10)) == 3
+    assert recent_runs(tmp_path / "missing", "fast", 10) == []
+
+
+def test_an_outcome_read_back_from_the_record(tmp_path: Path) -> None:
+    done = outcome_from_record(write_run(tmp_path, "a", "fast", "aborted"))
+    assert done is not None
+    assert (done["status"], done["exit_code"], done["outputs_zeroed"]) == ("aborted", 1, True)
+    assert done["summary"][0] == "aborted" and done["summary"][-1] == "outputs zeroed: yes"
+    assert outcome_from_record(write_run(tmp_path, "b", "fast", "running")) is None
+    assert outcome_from_record(tmp_path / "none") is None
