@@ -28,7 +28,7 @@ def test_bare_numbers_are_inches_and_seconds_units_are_converted() -> None:
         ({"x": "inf"}, "x: 'inf' is not a finite quantity"),
         ({"y": "3 V"}, "y: '3 V' has the wrong dimension"),
         ({"move_time": "-1"}, "move_time: '-1' is outside"),
-        ({"move_time": f"{MAX_MOVE_TIME_S + 1} s"}, "is outside"),
+        ({"move_time": f"{MAX_MOVE_TIME_S + 1} s"}, "move_time: '61.0 s' is outside (0, 60 s]"),
     ],
 )
 def test_bad_values_are_one_line_bad_requests(fields: dict[str, str], message: str) -> None:
