@@ -11,9 +11,8 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from types import TracebackType
 
-from prctl.boards.base import Board, BoardInfo, Inputs
+from prctl.boards.base import Board, BoardBase, BoardInfo, Inputs
 from prctl.service.systemd import Notifier
 
 
@@ -46,7 +45,7 @@ class Pinger:
             self._due = now + self._interval
 
 
-class WatchedBoard:
+class WatchedBoard(BoardBase):
     """A board whose `read_inputs` also feeds the watchdog; all else is the board's."""
 
     def __init__(self, board: Board, ping: Callable[[], None]) -> None:
@@ -67,16 +66,5 @@ class WatchedBoard:
     def zero(self) -> None:
         self._board.zero()
 
-    def close(self) -> None:
+    def _release(self) -> None:
         self._board.close()
-
-    def __enter__(self) -> WatchedBoard:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
