@@ -9,9 +9,7 @@ control thread, closes the board (which zeroes it once more) and exits 0.
 from __future__ import annotations
 
 import logging
-import os
 import signal
-from collections.abc import MutableMapping
 from pathlib import Path
 
 from prctl.boards.registry import BoardUrl, open_board
@@ -23,7 +21,6 @@ from prctl.service.handlers import Handlers
 from prctl.service.listener import api_listener
 from prctl.service.server import ApiServer
 from prctl.service.systemd import Notifier, listen_sockets
-from prctl.units import registry
 
 log = logging.getLogger("prctl.service")
 
@@ -37,19 +34,14 @@ def serve(
     url: BoardUrl,
     socket_path: Path,
     settings: MoveSettings,
-    env: MutableMapping[str, str] | None = None,
 ) -> None:
     """Run the service until SIGTERM or SIGINT; raises on a failure to start or stop."""
     # The stop signals are blocked before any thread starts (threads inherit the mask)
     # and taken by the main thread with sigtimedwait: no handler ever runs inside a
     # lock that the stopping code needs.
     signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-    env = os.environ if env is None else env
-    notifier = Notifier(env)
-    activated = listen_sockets(env)
-    # pint's registry takes most of a second to build: here, not in an API thread
-    # while the first move runs.
-    registry()
+    notifier = Notifier()
+    activated = listen_sockets()
     clock = MonotonicClock()
     try:
         board = open_board(url, rig, clock)
