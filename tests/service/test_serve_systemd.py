@@ -7,9 +7,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from tests.service.live import Service, wait_until
 from tests.sim.runs import meta, samples
+from tests.unit.cli import one_error_line, prctl
 
 #: WATCHDOG_USEC of the shared service (conftest): pings are due every 0.5 s
 INTERVAL_S = 0.5
@@ -87,3 +89,23 @@ def test_sigterm_when_idle_exits_0_and_removes_its_socket(tmp_path: Path) -> Non
     assert code == 0, live.output()
     assert not live.socket.exists()
     assert "WATCHDOG=1" not in [line for _, line in live.notify.lines()]  # none asked for
+
+
+@pytest.mark.parametrize(
+    ("args", "names"),
+    [
+        (("--board", "sim://?fault=melt"), "unknown fault"),
+        (("--rt-priority", "0"), "--rt-priority"),
+        (("--socket", "{tmp}/not-a-socket"), "exists and is not a socket"),
+        (("--socket", "/proc/prctl/api.sock"), "cannot create /proc/prctl"),
+    ],
+)
+def test_bad_options_exit_2_before_anything_is_served(
+    tmp_path: Path, args: tuple[str, ...], names: str
+) -> None:
+    (tmp_path / "not-a-socket").write_text("precious")
+    given = [arg.format(tmp=tmp_path) for arg in args]
+    result = prctl("serve", "--rig", "prototype", "--socket", tmp_path / "api.sock", *given)
+    assert result.returncode == 2, result.stderr
+    assert names in one_error_line(result)
+    assert (tmp_path / "not-a-socket").read_text() == "precious"
