@@ -11,9 +11,7 @@ from tests.service.live import Service
 
 @pytest.fixture(scope="module")
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Service]:
-    # As the unit runs it: the loop at SCHED_FIFO (where the test may not, the runner
-    # records the refusal and runs without).
-    live = Service(tmp_path_factory.mktemp("svc"), "--rt-priority", "10")
+    live = Service(tmp_path_factory.mktemp("svc"))
     live.wait_ready()
     yield live
     code = live.stop()

@@ -117,7 +117,9 @@ class Service:
     """`prctl serve --rig fast` on `sim://` in `directory`, told to notify this test.
 
     It binds `directory/api.sock`, unless `command` (e.g. systemd-socket-activate) hands
-    it a socket there.
+    it a socket there. As the unit runs it, its moves' loop is at SCHED_FIFO (where the
+    test may not, the runner records the refusal and runs without): a loaded machine
+    would otherwise make a move lose real time and abort before the test acts on it.
     """
 
     def __init__(
@@ -136,6 +138,7 @@ class Service:
         if watchdog_usec is not None:
             env["WATCHDOG_USEC"] = str(watchdog_usec)
         serve = [sys.executable, "-m", "prctl", "serve", "--rig", str(self.rig)]
+        serve += ["--rt-priority", "10"]
         if not command:
             serve += ["--socket", str(self.socket)]
         # Files, not pipes: a full pipe would block the service's logging.

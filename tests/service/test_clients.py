@@ -82,7 +82,7 @@ def test_move_completes_and_prints_the_run_dir(service: Service) -> None:
 
 
 def test_status_while_moving_and_abort_ends_the_move_client_with_1(service: Service) -> None:
-    mover = MoveClient(service, "--move-time", "3 s")
+    mover = MoveClient(service, "--move-time", "10 s")  # aborted long before its end
     run_dir = mover.wait_moving()
     status = client(service, "status")
     assert status.returncode == 0
@@ -109,7 +109,7 @@ def test_status_while_moving_and_abort_ends_the_move_client_with_1(service: Serv
 
 
 def test_ctrl_c_on_the_move_client_aborts_the_move_and_exits_130(service: Service) -> None:
-    mover = MoveClient(service, "--move-time", "3 s")
+    mover = MoveClient(service, "--move-time", "10 s")  # aborted long before its end
     run_dir = mover.wait_moving()
     mover.process.send_signal(signal.SIGINT)
     code, out, err = mover.finish()
