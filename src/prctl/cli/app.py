@@ -14,8 +14,10 @@ import typer
 from prctl.cli.abort import abort
 from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
+from prctl.cli.compare import compare
 from prctl.cli.move import move
 from prctl.cli.plan import plan
+from prctl.cli.plot import plot
 from prctl.cli.run import run
 from prctl.cli.serve import serve
 from prctl.cli.status import status
@@ -33,6 +35,8 @@ app.command("check-config")(check_config)
 app.command("run")(run)
 app.command("boards")(boards)
 app.command("zero")(zero)
+app.command("plot")(plot)
+app.command("compare")(compare)
 app.command("serve")(serve)
 app.command("move")(move)
 app.command("status")(status)

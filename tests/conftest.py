@@ -1,0 +1,21 @@
+"""Fixtures shared by every test directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tests.synthrun import MakeRun, synthesise_run
+
+
+@pytest.fixture
+def make_run(tmp_path: Path) -> MakeRun:
+    """A factory of synthetic run directories (tests/synthrun.py) under tmp_path."""
+    count = iter(range(1000))
+
+    def make(**options: Any) -> Path:
+        return synthesise_run(tmp_path / f"run-{next(count)}", **options)
+
+    return make
