@@ -11,12 +11,16 @@ import warnings
 
 import typer
 
+from prctl.cli.abort import abort
 from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.compare import compare
+from prctl.cli.move import move
 from prctl.cli.plan import plan
 from prctl.cli.plot import plot
 from prctl.cli.run import run
+from prctl.cli.serve import serve
+from prctl.cli.status import status
 from prctl.cli.zero import zero
 
 app = typer.Typer(
@@ -33,6 +37,10 @@ app.command("boards")(boards)
 app.command("zero")(zero)
 app.command("plot")(plot)
 app.command("compare")(compare)
+app.command("serve")(serve)
+app.command("move")(move)
+app.command("status")(status)
+app.command("abort")(abort)
 
 EXIT_INTERRUPTED = 130
 
