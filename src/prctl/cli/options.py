@@ -44,3 +44,13 @@ def service_socket(rig: str, given: Path | None) -> Path:
     from prctl.service.client import rig_socket
 
     return given if given is not None else rig_socket(rig)
+
+
+def rt_priority(value: int | None) -> int | None:
+    """`--rt-priority`: a SCHED_FIFO priority the kernel accepts, or None."""
+    from prctl.errors import ConfigError
+    from prctl.runner.rt import check_priority
+
+    if value is not None and (why := check_priority(value)) is not None:
+        raise ConfigError(f"{value} is not a valid priority: {why}", key="--rt-priority")
+    return value

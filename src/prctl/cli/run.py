@@ -56,7 +56,6 @@ def run(
     from prctl.clock import MonotonicClock, VirtualClock
     from prctl.errors import ConfigError
     from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
-    from prctl.runner.rt import check_priority
     from prctl.runner.view import LiveView, summary_lines
 
     config = options.rig(rig)
@@ -64,8 +63,7 @@ def run(
     duration = None if move_time is None else options.duration(move_time, "--move-time")
     if mode not in MODES:
         raise ConfigError(f"unknown mode {mode!r}; choose feedforward or pid", key="--mode")
-    if rt_priority is not None and (why := check_priority(rt_priority)) is not None:
-        raise ConfigError(f"{rt_priority} is not a valid priority: {why}", key="--rt-priority")
+    options.rt_priority(rt_priority)
     url = parse_board_url(board or config.board)
     if virtual_time and url.scheme != "sim":
         raise ConfigError(

@@ -38,16 +38,13 @@ def serve(
     import logging
 
     from prctl.boards.registry import parse_board_url
-    from prctl.errors import ConfigError
-    from prctl.runner.rt import check_priority
     from prctl.service.client import rig_socket
     from prctl.service.controller import MoveSettings
     from prctl.service.daemon import serve as run_service
 
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     config = options.rig(rig)
-    if rt_priority is not None and (why := check_priority(rt_priority)) is not None:
-        raise ConfigError(f"{rt_priority} is not a valid priority: {why}", key="--rt-priority")
+    options.rt_priority(rt_priority)
     url = parse_board_url(board or config.board)
     run_service(
         config,
