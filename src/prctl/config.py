@@ -282,9 +282,8 @@ def validate_rig(data: Mapping[str, Any], source: str) -> RigConfig:
     """Validate a rig's TOML data; the first problem is raised as one `ConfigError` line."""
     try:
         rig = RigConfig.model_validate({**data, "source": source, "raw": dict(data)})
-    except ConfigError as exc:
-        raise ConfigError(str(exc), source=source) from None
     except ValidationError as exc:
+        # a ConfigError raised by a unit validator arrives here wrapped, with its key path
         raise _first_error(exc, source) from None
     for axis in ("theta", "xoa"):
         motor: Motor = getattr(rig, axis).motor

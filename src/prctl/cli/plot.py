@@ -18,9 +18,7 @@ def plot(
     run_dir: Annotated[Path, typer.Argument(help=RUN_DIR_HELP)],
     out: Annotated[
         Path | None,
-        typer.Option(
-            "--out", help="directory for the PNGs and index.html (default RUN_DIR/figures)"
-        ),
+        typer.Option("--out", help=OUT_HELP),
     ] = None,
 ) -> None:
     """Draw a run's figures (joints, D/A loop-back, XY paths, timing) and an index.html."""
