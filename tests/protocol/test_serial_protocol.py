@@ -635,6 +635,24 @@ def test_host_wrong_sequence_is_an_error() -> None:
         pending.feed(b"")
 
 
+def test_recovery_request_drops_late_replies_to_its_own_earlier_requests() -> None:
+    session = HostSession(first_seq=5)
+    zero = session.start(ZeroRequest(), skip_late=True)
+    late = reply_bytes(4, ExchangeReply((0, 0, 0, 0), 0)) + reply_bytes(255, ZeroReply())
+    assert zero.feed(late) is None  # 1 and 6 behind: replies the fault abandoned
+    assert zero.feed(reply_bytes(5, ZeroReply())) == ZeroReply()
+
+
+def test_recovery_request_still_fails_on_a_frame_from_beyond_its_window() -> None:
+    session = HostSession(first_seq=20)
+    zero = session.start(ZeroRequest(), skip_late=True)
+    with pytest.raises(BoardError, match="sequence 21"):  # ahead: nobody asked for it
+        zero.feed(reply_bytes(21, ZeroReply()))
+    zero = session.start(ZeroRequest(), skip_late=True)
+    with pytest.raises(BoardError, match="sequence 2 "):  # 19 behind: too old to be ours
+        zero.feed(reply_bytes(2, ZeroReply()))
+
+
 def test_host_error_reply_raises_with_its_code() -> None:
     session = HostSession(first_seq=5)
     pending = session.start(SetWatchdogRequest(100))

@@ -714,17 +714,32 @@ def decode_reply(frame: Frame) -> Reply:
 
 R = TypeVar("R", bound=HelloReply | ExchangeReply | ZeroReply | SetWatchdogReply)
 
+#: how many sequence numbers behind its own a recovery request looks for late replies
+LATE_WINDOW = 8
+
+
+def _late(seq: int, own: int) -> bool:
+    """`seq` answers one of the `LATE_WINDOW` requests sent just before `own`."""
+    return 0 < (own - seq) % 256 <= LATE_WINDOW
+
 
 class Pending(Generic[R]):
     """One request on the wire, waiting for its reply (made by ``HostSession.start``)."""
 
     def __init__(
-        self, session: HostSession, seq: int, request: Request, reply_type: type[R]
+        self,
+        session: HostSession,
+        seq: int,
+        request: Request,
+        reply_type: type[R],
+        *,
+        skip_late: bool = False,
     ) -> None:
         self.session: HostSession = session
         self.seq: int = seq
         self.request: Request = request
         self.reply_type: type[R] = reply_type
+        self.skip_late = skip_late
         #: the bytes to write to the port
         self.wire: bytes = encode_request(seq, request)
         self._reply: R | None = None
@@ -761,6 +776,8 @@ class Pending(Generic[R]):
 
     def _match(self, frames: list[Frame]) -> R | None:
         for k, frame in enumerate(frames):
+            if self.skip_late and _late(frame.seq, self.seq):
+                continue
             try:
                 reply = self._check(frame)
             except BoardError:
@@ -809,14 +826,21 @@ class HostSession:
         return self._seq
 
     @overload
-    def start(self, request: HelloRequest) -> Pending[HelloReply]: ...
+    def start(self, request: HelloRequest, *, skip_late: bool = ...) -> Pending[HelloReply]: ...
     @overload
-    def start(self, request: ExchangeRequest) -> Pending[ExchangeReply]: ...
+    def start(
+        self, request: ExchangeRequest, *, skip_late: bool = ...
+    ) -> Pending[ExchangeReply]: ...
     @overload
-    def start(self, request: ZeroRequest) -> Pending[ZeroReply]: ...
+    def start(self, request: ZeroRequest, *, skip_late: bool = ...) -> Pending[ZeroReply]: ...
     @overload
-    def start(self, request: SetWatchdogRequest) -> Pending[SetWatchdogReply]: ...
-    def start(self, request: Request) -> Pending[Any]:
+    def start(
+        self, request: SetWatchdogRequest, *, skip_late: bool = ...
+    ) -> Pending[SetWatchdogReply]: ...
+    def start(self, request: Request, *, skip_late: bool = False) -> Pending[Any]:
+        """Number a request. `skip_late`: drop replies to the requests sent just before
+        it instead of failing on them; for recovery after a fault, when the replies the
+        fault abandoned may still be on their way."""
         if self._outstanding is not None:
             raise BoardError(
                 f"{self._outstanding.request.TYPE.name} (seq {self._outstanding.seq}) "
@@ -824,7 +848,9 @@ class HostSession:
             )
         seq = self._seq
         self._seq = next_seq(seq)
-        pending: Pending[Any] = Pending(self, seq, request, _REPLY_FOR[request.TYPE])
+        pending: Pending[Any] = Pending(
+            self, seq, request, _REPLY_FOR[request.TYPE], skip_late=skip_late
+        )
         self._outstanding = pending
         return pending
 

@@ -206,7 +206,9 @@ class SerialBridgeBoard(BoardBase):
         error: BoardError | None = None
         for _ in range(ZERO_ATTEMPTS):
             try:
-                reply = self._link.request(self._link.session.start(ZeroRequest()), self._timeout)
+                # the replies a fault abandoned may still arrive: not a reason to fail
+                zero = self._link.session.start(ZeroRequest(), skip_late=True)
+                reply = self._link.request(zero, self._timeout)
             except BoardError as exc:
                 error = exc
                 continue
