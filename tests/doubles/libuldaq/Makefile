@@ -14,8 +14,12 @@ LDLIBS = -ldl
 
 all: libuldaq.so libuldaq.so.1
 
-libuldaq.so: fake_uldaq.c Makefile
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ fake_uldaq.c $(LDLIBS)
+# One compiler run over all the files: the library is small, and no objects
+# are left behind to go stale.
+SRCS = fake_uldaq.c config.c tables.c device.c analog_in.c analog_out.c stubs.c
+
+libuldaq.so: $(SRCS) fake_uldaq.h Makefile
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(SRCS) $(LDLIBS)
 
 # ctypes.util.find_library('uldaq') answers with a SONAME, and a real libuldaq
 # installed system-wide is found as libuldaq.so.1: this name in the
