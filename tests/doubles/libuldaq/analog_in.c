@@ -9,7 +9,7 @@
 
 /* ---- Capabilities (no connection needed, as for real) ---- */
 
-int ai_chans_in_mode(int mode)
+static int ai_chans_in_mode(int mode)
 {
 	return mode == AI_SINGLE_ENDED ? ai_chans : mode == AI_DIFFERENTIAL ? ai_chans / 2 : 0;
 }

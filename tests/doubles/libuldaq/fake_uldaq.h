@@ -143,9 +143,6 @@ void log_line(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 /* config.c: reads FAKE_ULDAQ_* on the first call */
 void init(void);
 
-/* analog_in.c */
-int ai_chans_in_mode(int mode);
-
 #pragma GCC visibility pop
 
 #endif

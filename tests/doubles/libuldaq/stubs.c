@@ -6,7 +6,6 @@
  */
 #include "fake_uldaq.h"
 
-
 /*
  * A stub only reads the device handle, so only that is declared.  Under the C
  * calling convention the caller owns its arguments, so the callee may ignore
