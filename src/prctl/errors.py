@@ -6,6 +6,8 @@ print one line naming what is wrong and how to fix it.
 
 from __future__ import annotations
 
+from enum import StrEnum
+
 
 class PrctlError(Exception):
     """Root of every error prctl raises on purpose."""
@@ -113,3 +115,26 @@ class MoveCancelledError(PrctlError):
     """The operator declined or stopped the move before anything moved."""
 
     exit_code = 130
+
+
+# -- The service API's error codes ----------------------------------------------------
+# One vocabulary with the exit codes above: the code a refused request's reply carries
+# in its `error` field, for a program to act on (`ServiceRefusedError.code` on the
+# client's side). The values are the wire's: renaming one breaks every client.
+
+
+class ApiErrorCode(StrEnum):
+    """Why the service refused a request; `failed` alone means it tried."""
+
+    #: the request or its values are wrong (e.g. an unreachable target): nothing moved
+    BAD_REQUEST = "bad-request"
+    #: the request line is over the protocol's limit
+    TOO_LARGE = "too-large"
+    #: a job is running, the service is stopping, or every connection slot is taken
+    BUSY = "busy"
+    #: no move is running, so there is nothing to abort
+    IDLE = "idle"
+    #: the move was aborted before its first tick: nothing moved
+    CANCELLED = "cancelled"
+    #: the service tried and failed (e.g. a board error while measuring the start pose)
+    FAILED = "failed"

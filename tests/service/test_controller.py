@@ -79,24 +79,25 @@ def test_a_move_is_answered_once_started_and_ends_as_the_last_outcome(
     controller: Controller,
 ) -> None:
     reply = controller.move(THESIS, "feedforward", None, "the thesis's point")
-    assert reply["state"] == "started"
-    run_dir = Path(reply["run_dir"])
+    assert reply.to_json() == {"state": "started", "run_dir": reply.run_dir}
+    run_dir = Path(reply.run_dir)
     assert (run_dir / "meta.json").exists()
-    wait_until(lambda: controller.status()["state"] == "idle", 30, "the move to end")
+    wait_until(lambda: controller.status().state == "idle", 30, "the move to end")
     status = controller.status()
-    last = status["last"]
+    last = status.last
+    assert last is not None
     assert (last["dir"], last["status"], last["exit_code"]) == (str(run_dir), "completed", 0)
     assert last["summary"][0] == "completed"
     assert last["target"] == {"x_m": THESIS.x_m, "y_m": THESIS.y_m}
-    ok(**status)  # strict JSON: no NaN anywhere
+    ok(**status.to_json())  # strict JSON: no NaN anywhere
 
 
 def test_a_status_mid_move_is_strict_json(controller: Controller, hook: ReadHook) -> None:
     seen: list[bytes] = []
     # at every board read of the move, a status as the API encodes it (NaN would raise)
-    hook.each = lambda: seen.append(ok(**controller.status()))
+    hook.each = lambda: seen.append(ok(**controller.status().to_json()))
     controller.move(THESIS, "feedforward", None, "thesis")
-    wait_until(lambda: controller.status()["state"] == "idle", 30, "the move to end")
+    wait_until(lambda: controller.status().state == "idle", 30, "the move to end")
     hook.each = None
     moving = [reply for reply in seen if b'"state":"moving"' in reply]
     assert len(moving) > 300
@@ -109,8 +110,8 @@ def test_a_refused_move_frees_the_controller_before_the_answer(controller: Contr
     assert info.value.code == "bad-request"
     assert "out of reach" in info.value.message
     # the next request is served at once, not refused as busy
-    assert controller.status()["state"] == "idle"
-    assert controller.zero() == {"zeroed": True}
+    assert controller.status().state == "idle"
+    assert controller.zero().to_json() == {"zeroed": True}
 
 
 def test_a_board_failure_before_the_first_tick_fails_the_request(
@@ -121,7 +122,7 @@ def test_a_board_failure_before_the_first_tick_fails_the_request(
         controller.move(THESIS, "feedforward", None, "thesis")
     assert info.value.code == "failed"
     assert info.value.message == "board error: injected A/D failure"
-    assert controller.status()["last"] is None  # no run was made
+    assert controller.status().last is None  # no run was made
 
 
 def test_abort_with_no_move_is_refused_idle(controller: Controller) -> None:
@@ -133,23 +134,25 @@ def test_abort_with_no_move_is_refused_idle(controller: Controller) -> None:
 def test_idle_reads_show_the_pose_the_loopback_and_a_failing_board(
     rig: RigConfig, controller: Controller, sim: SimBoard, hook: ReadHook
 ) -> None:
-    wait_until(lambda: controller.status()["inputs"] is not None, 3, "an idle read")
-    inputs = controller.status()["inputs"]
-    assert inputs["ai_v"][0] == inputs["ai_v"][2] == 0.0
-    assert inputs["theta_rad"] == pytest.approx(0.0, abs=1e-3)
-    assert inputs["xoa_m"] == pytest.approx(home_pose(rig).xoa, abs=1e-4)
+    wait_until(lambda: controller.status().inputs is not None, 3, "an idle read")
+    inputs = controller.status().inputs
+    assert inputs is not None
+    assert inputs.ai_v[0] == inputs.ai_v[2] == 0.0
+    assert inputs.theta_rad == pytest.approx(0.0, abs=1e-3)
+    assert inputs.xoa_m == pytest.approx(home_pose(rig).xoa, abs=1e-4)
     sim.write_outputs(1.25, -0.5)  # as if the D/A were left driving
 
     def loopback() -> bool:
-        ai = controller.status()["inputs"]["ai_v"]
-        return bool([ai[0], ai[2]] == pytest.approx([1.25, -0.5], abs=0.01))
+        inputs = controller.status().inputs
+        assert inputs is not None
+        return bool([inputs.ai_v[0], inputs.ai_v[2]] == pytest.approx([1.25, -0.5], abs=0.01))
 
     wait_until(loopback, 3, "the D/A read back")
     hook.failing = True
-    wait_until(lambda: controller.status()["board_error"] is not None, 3, "the failure")
-    assert controller.status()["board_error"] == "injected A/D failure"
+    wait_until(lambda: controller.status().board_error is not None, 3, "the failure")
+    assert controller.status().board_error == "injected A/D failure"
     hook.failing = False
-    wait_until(lambda: controller.status()["board_error"] is None, 3, "the recovery")
+    wait_until(lambda: controller.status().board_error is None, 3, "the recovery")
 
 
 def test_after_stop_new_work_is_refused(controller: Controller) -> None:

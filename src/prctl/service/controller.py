@@ -8,7 +8,7 @@ outputs are at 0 V (a board that stops answering shows there too).
 
 The API's threads never touch the board nor wait on the control thread while it runs
 a tick: they read the latest snapshot, set the move's abort flag, or hand over a job
-and wait for its answer on an event of their own.
+and wait for its answer (`prctl.service.jobs`).
 
 A move is the runner's `run_move`, unchanged: it measures the start pose on the
 board the service keeps open (the rig may have been moved by hand since the last
@@ -23,26 +23,32 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from prctl.boards.base import Board, Inputs
 from prctl.clock import Clock
 from prctl.config import RigConfig
-from prctl.errors import BoardError, ConfigError, MoveCancelledError, UnreachableError
-from prctl.runner import AbortRequest, MoveOptions, Progress, RunResult, Target, run_move
+from prctl.errors import (
+    ApiErrorCode,
+    BoardError,
+    ConfigError,
+    MoveCancelledError,
+    UnreachableError,
+)
+from prctl.runner import MoveOptions, Progress, RunResult, Target, run_move
 from prctl.runner.control import Mode
 from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts
+from prctl.service.jobs import Job, MoveJob, ZeroJob
 from prctl.service.protocol import RequestError
 from prctl.service.records import outcome, progress_fields, read_meta
+from prctl.service.replies import Aborting, IdleInputs, MoveStatus, Started, Status, Zeroed
 from prctl.service.systemd import Notifier
 from prctl.service.watchdog import Pinger, WatchedBoard
 
 log = logging.getLogger("prctl.service")
 
-#: how long an API thread waits for the control thread's answer to a job
-ANSWER_TIMEOUT_S = 120.0
 #: how often the idle control thread reads the board's inputs
 IDLE_READ_S = 0.5
 
@@ -54,52 +60,6 @@ class MoveSettings:
     runs_dir: Path
     board_url: str
     rt_priority: int | None = None
-
-
-@dataclass(eq=False)
-class Job:
-    """One piece of work for the control thread, and the answer for its requester."""
-
-    kind: Literal["move", "zero"]
-    target: Target | None = None
-    mode: Mode = "feedforward"
-    move_time: float | None = None
-    #: the target as requested, for the status lines
-    label: str = ""
-    abort: AbortRequest = field(default_factory=AbortRequest)
-    #: the latest snapshot, stored by the loop's thread (a reference swap)
-    progress: Progress | None = None
-    run_dir: str | None = None
-    answered: threading.Event = field(default_factory=threading.Event)
-    answer: dict[str, Any] | None = None
-    refusal: RequestError | None = None
-
-    def reply(self, **answer: Any) -> None:
-        """Answer at once (a move that has started)."""
-        if not self.answered.is_set():
-            self.answer = answer
-            self.answered.set()
-
-    def refuse(self, code: str, message: str) -> None:
-        """The answer when the job ends, unless it was answered already."""
-        if self.answer is None and self.refusal is None:
-            self.refusal = RequestError(code, message)
-
-    def close(self) -> None:
-        """Deliver the answer: called once the controller is free for the next job, so
-        that a client told of a refusal may send its next request at once."""
-        self.refuse("failed", "the job ended without an answer")
-        self.answered.set()
-
-    def wait(self) -> dict[str, Any]:
-        if not self.answered.wait(ANSWER_TIMEOUT_S):
-            raise RequestError(
-                "failed", f"no answer from the control thread in {ANSWER_TIMEOUT_S:g} s"
-            )
-        if self.refusal is not None:
-            raise self.refusal
-        assert self.answer is not None
-        return self.answer
 
 
 class Controller:
@@ -135,47 +95,49 @@ class Controller:
     def alive(self) -> bool:
         return self._thread.is_alive()
 
-    def move(
-        self, target: Target, mode: Mode, move_time: float | None, label: str
-    ) -> dict[str, Any]:
+    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> Started:
         """Start a move; returns once its first tick ran, or raises the refusal."""
-        return self._submit(Job("move", target, mode, move_time, label)).wait()
+        job = MoveJob(target, mode, move_time, label)
+        self._submit(job)
+        return job.wait()
 
-    def zero(self) -> dict[str, Any]:
-        return self._submit(Job("zero")).wait()
+    def zero(self) -> Zeroed:
+        job = ZeroJob()
+        self._submit(job)
+        return job.wait()
 
-    def abort(self, reason: str) -> dict[str, Any]:
+    def abort(self, reason: str) -> Aborting:
         with self._wake:
             job = self._job
-        if job is None or job.kind != "move":
-            raise RequestError("idle", "no move is running; nothing to abort")
+        if not isinstance(job, MoveJob):
+            raise RequestError(ApiErrorCode.IDLE, "no move is running; nothing to abort")
         job.abort.request(reason)
-        return {"aborting": True, "run_dir": job.run_dir}
+        return Aborting(job.run_dir)
 
-    def status(self) -> dict[str, Any]:
+    def status(self) -> Status:
         with self._wake:
             job, last, stopping = self._job, self._last, self._stopping
-        reply: dict[str, Any] = {
-            "state": "idle" if job is None else "moving" if job.kind == "move" else "zeroing",
-            "stopping": stopping,
-            "rig": self.rig.name,
-            "board": self.settings.board_url,
-            "board_error": self._board_error,
-            "inputs": self._idle_inputs() if job is None else None,
-            "last": last,
-        }
-        if job is not None and job.kind == "move":
-            assert job.target is not None
+        move = None
+        if isinstance(job, MoveJob):
             progress = job.progress
-            reply["move"] = {
-                "run_dir": job.run_dir,
-                "label": job.label,
-                "target": {"x_m": job.target.x_m, "y_m": job.target.y_m},
-                "mode": job.mode,
-                "aborting": job.abort.is_set(),
-                "progress": None if progress is None else progress_fields(progress),
-            }
-        return reply
+            move = MoveStatus(
+                run_dir=job.run_dir,
+                label=job.label,
+                target=job.target,
+                mode=job.mode,
+                aborting=job.abort.is_set(),
+                progress=None if progress is None else progress_fields(progress),
+            )
+        return Status(
+            state="idle" if job is None else "moving" if move is not None else "zeroing",
+            stopping=stopping,
+            rig=self.rig.name,
+            board=self.settings.board_url,
+            board_error=self._board_error,
+            inputs=self._idle_inputs() if job is None else None,
+            last=last,
+            move=move,
+        )
 
     def stop(self, reason: str, timeout: float | None = None) -> None:
         """Refuse new work, abort the move (its record is kept), end the control thread
@@ -184,37 +146,36 @@ class Controller:
             self._stopping = True
             job = self._job
             self._wake.notify_all()
-        if job is not None:
+        if isinstance(job, MoveJob):
             job.abort.request(reason)
         if self._thread.is_alive():
             self._thread.join(timeout)
 
-    def _idle_inputs(self) -> dict[str, Any] | None:
+    def _idle_inputs(self) -> IdleInputs | None:
         idle = self._idle
         if idle is None:
             return None
         read_at, volts = idle
         pose = pose_from_volts(self.rig, volts[THETA_POT], volts[XOA_POT])
-        return {
-            "age_s": time.monotonic() - read_at,
-            "ai_v": list(volts),
-            "theta_rad": pose.theta,
-            "xoa_m": pose.xoa,
-        }
+        return IdleInputs(
+            age_s=time.monotonic() - read_at,
+            ai_v=list(volts),
+            theta_rad=pose.theta,
+            xoa_m=pose.xoa,
+        )
 
-    def _submit(self, job: Job) -> Job:
+    def _submit(self, job: Job) -> None:
         with self._wake:
             if self._stopping:
-                raise RequestError("busy", "the service is stopping")
+                raise RequestError(ApiErrorCode.BUSY, "the service is stopping")
             current = self._job
             if current is not None:
-                what = f"a move is running ({current.run_dir or 'measuring the start pose'})"
-                if current.kind == "zero":
-                    what = "the outputs are being zeroed"
-                raise RequestError("busy", f"{what}; wait for it to end, or abort it")
+                what = "the outputs are being zeroed"
+                if isinstance(current, MoveJob):
+                    what = f"a move is running ({current.run_dir or 'measuring the start pose'})"
+                raise RequestError(ApiErrorCode.BUSY, f"{what}; wait for it to end, or abort it")
             self._job = job
             self._wake.notify_all()
-        return job
 
     # -- the control thread -----------------------------------------------------------
 
@@ -250,19 +211,18 @@ class Controller:
         self._idle = (time.monotonic(), volts)
 
     def _do(self, job: Job) -> None:
-        if job.kind == "zero":
-            try:
-                self._board.zero()
-            except BoardError as exc:
-                job.refuse("failed", f"board error: {exc}")
-                return
-            log.info("outputs zeroed on request")
-            job.answer = {"zeroed": True}
+        if isinstance(job, MoveJob):
+            self._move(job)
             return
-        self._move(job)
+        try:
+            self._board.zero()
+        except BoardError as exc:
+            job.refuse(ApiErrorCode.FAILED, f"board error: {exc}")
+            return
+        log.info("outputs zeroed on request")
+        job.hold(Zeroed())
 
-    def _move(self, job: Job) -> None:
-        assert job.target is not None
+    def _move(self, job: MoveJob) -> None:
         self._notifier.status(f"moving to {job.label}: measuring the start pose")
         log.info("move to %s (%s): measuring the start pose", job.label, job.mode)
         options = MoveOptions(
@@ -283,40 +243,39 @@ class Controller:
                 progress=lambda p: self._on_progress(job, p),
             )
         except (ConfigError, UnreachableError) as exc:
-            self._refused(job, "bad-request", str(exc))
+            self._refused(job, ApiErrorCode.BAD_REQUEST, str(exc))
         except MoveCancelledError as exc:
-            self._refused(job, "cancelled", str(exc))
+            self._refused(job, ApiErrorCode.CANCELLED, str(exc))
         except BoardError as exc:
-            self._refused(job, "failed", f"board error: {exc}")
+            self._refused(job, ApiErrorCode.FAILED, f"board error: {exc}")
             self._zero_quietly()
         except Exception as exc:
             # run_move re-raises an unexpected error once the record is saved
             log.exception("move to %s failed", job.label)
             self._zero_quietly()
-            self._refused(job, "failed", f"{type(exc).__name__}: {exc}")
+            self._refused(job, ApiErrorCode.FAILED, f"{type(exc).__name__}: {exc}")
             if job.run_dir is not None:
                 self._finished(job, Path(job.run_dir), None)
         else:
             self._finished(job, result.run_dir, result)
 
-    def _on_progress(self, job: Job, progress: Progress) -> None:
+    def _on_progress(self, job: MoveJob, progress: Progress) -> None:
         """Runs on the loop's thread: store, and at a stage change tell systemd."""
         previous = job.progress
         job.progress = progress
         if progress.run_dir is not None and job.run_dir is None:
-            job.run_dir = progress.run_dir
-            job.reply(state="started", run_dir=progress.run_dir)
+            job.started(progress.run_dir)
         changed = previous is None or previous.stage != progress.stage
         if changed and progress.stage in ("move", "settle"):
             verb = "moving to" if progress.stage == "move" else "settling at"
             self._notifier.status(f"{verb} {job.label}: {progress.run_dir}")
 
-    def _refused(self, job: Job, code: str, message: str) -> None:
+    def _refused(self, job: MoveJob, code: ApiErrorCode, message: str) -> None:
         log.info("move to %s refused (%s): %s", job.label, code, message)
         job.refuse(code, message)
         self._notifier.status(self._idle_status())
 
-    def _finished(self, job: Job, run_dir: Path, result: RunResult | None) -> None:
+    def _finished(self, job: MoveJob, run_dir: Path, result: RunResult | None) -> None:
         meta = result.meta if result is not None else read_meta(run_dir)
         if meta is not None:
             exit_code = result.exit_code if result is not None else 1

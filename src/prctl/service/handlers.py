@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from prctl.errors import ConfigError
+from prctl.errors import ApiErrorCode, ConfigError
 from prctl.runner import Target
 from prctl.service.controller import Controller
 from prctl.service.protocol import (
@@ -18,6 +18,7 @@ from prctl.service.protocol import (
     ok,
 )
 from prctl.service.records import recent_runs
+from prctl.service.replies import Reply, Runs
 from prctl.units import cli_quantity
 
 #: longest move a request may ask for: the sample buffer is sized by it before the move
@@ -31,22 +32,24 @@ class Handlers:
         self._controller = controller
 
     def __call__(self, request: Request) -> bytes:
+        return ok(**self._answer(request).to_json())
+
+    def _answer(self, request: Request) -> Reply:
         controller = self._controller
         if isinstance(request, MoveRequest):
             target, move_time = parse_move(request)
             label = f"x={request.x}, y={request.y}"
-            return ok(**controller.move(target, request.mode, move_time, label))
+            return controller.move(target, request.mode, move_time, label)
         if isinstance(request, StatusRequest):
-            return ok(**controller.status())
+            return controller.status()
         if isinstance(request, AbortRequest):
-            return ok(**controller.abort("abort requested over the API"))
+            return controller.abort("abort requested over the API")
         if isinstance(request, ZeroRequest):
-            return ok(**controller.zero())
+            return controller.zero()
         if isinstance(request, RunsRequest):
             settings = controller.settings
-            runs = recent_runs(Path(settings.runs_dir), controller.rig.name, request.limit)
-            return ok(runs=runs)
-        raise RequestError("bad-request", f"unknown request {request!r}")
+            return Runs(recent_runs(Path(settings.runs_dir), controller.rig.name, request.limit))
+        raise RequestError(ApiErrorCode.BAD_REQUEST, f"unknown request {request!r}")
 
 
 def parse_move(request: MoveRequest) -> tuple[Target, float | None]:
@@ -60,10 +63,10 @@ def parse_move(request: MoveRequest) -> tuple[Target, float | None]:
                 request.move_time, bare_unit="s", si_unit="s", option="move_time"
             )
     except ConfigError as exc:
-        raise RequestError("bad-request", str(exc)) from None
+        raise RequestError(ApiErrorCode.BAD_REQUEST, str(exc)) from None
     if move_time is not None and not 0 < move_time <= MAX_MOVE_TIME_S:
         raise RequestError(
-            "bad-request",
+            ApiErrorCode.BAD_REQUEST,
             f"move_time: {request.move_time!r} is outside (0, {MAX_MOVE_TIME_S:g} s]",
         )
     return Target(x, y), move_time

@@ -2,11 +2,8 @@
 
 One request a line, at most `MAX_REQUEST` bytes, validated with pydantic; one reply a
 line. Every reply has `ok`; a refused request has `error` (a short code a program can
-act on) and `message` (one line for a person). The codes: `bad-request` (the request
-or its values are wrong, e.g. an unreachable target: nothing moved), `too-large`,
-`busy` (a move is running, or the service is stopping), `idle` (no move to abort),
-`cancelled` (the move was aborted before its first tick: nothing moved) and `failed`
-(the service tried and failed, e.g. a board error while measuring the start pose).
+act on: `prctl.errors.ApiErrorCode`, next to the exit codes) and `message` (one line
+for a person).
 
 The socket of rig RIG is `/run/prctl/RIG.sock` (`prctl@RIG.socket`; `client.rig_socket`).
 """
@@ -17,6 +14,8 @@ import json
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+
+from prctl.errors import ApiErrorCode
 
 MAX_REQUEST = 64 * 1024
 
@@ -61,7 +60,7 @@ _REQUEST: TypeAdapter[Request] = TypeAdapter(Request)
 class RequestError(Exception):
     """A request that cannot be served; carries the reply's error code."""
 
-    def __init__(self, code: str, message: str) -> None:
+    def __init__(self, code: ApiErrorCode, message: str) -> None:
         self.code = code
         self.message = message
         super().__init__(message)
@@ -70,24 +69,24 @@ class RequestError(Exception):
 def parse_request(line: bytes) -> Request:
     """One request line (without its newline) to a request, or `RequestError`."""
     if len(line) > MAX_REQUEST:
-        raise RequestError("too-large", f"request over {MAX_REQUEST} bytes")
+        raise RequestError(ApiErrorCode.TOO_LARGE, f"request over {MAX_REQUEST} bytes")
     try:
         data = json.loads(line)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RequestError("bad-request", f"not JSON: {exc}") from None
+        raise RequestError(ApiErrorCode.BAD_REQUEST, f"not JSON: {exc}") from None
     try:
         return _REQUEST.validate_python(data)
     except ValidationError as exc:
         err = exc.errors()[0]
         where = ".".join(str(p) for p in err["loc"]) or "request"
-        raise RequestError("bad-request", f"{where}: {err['msg']}") from None
+        raise RequestError(ApiErrorCode.BAD_REQUEST, f"{where}: {err['msg']}") from None
 
 
 def ok(**fields: Any) -> bytes:
     return encode({"ok": True, **fields})
 
 
-def refused(code: str, message: str) -> bytes:
+def refused(code: ApiErrorCode, message: str) -> bytes:
     return encode({"ok": False, "error": code, "message": message})
 
 

@@ -13,6 +13,7 @@ import socket
 import threading
 from collections.abc import Callable
 
+from prctl.errors import ApiErrorCode
 from prctl.service.protocol import MAX_REQUEST, Request, RequestError, parse_request, refused
 
 Handler = Callable[[Request], bytes]
@@ -59,7 +60,7 @@ class ApiServer:
                 continue
             if not self._slots.acquire(blocking=False):
                 with contextlib.suppress(OSError):
-                    conn.sendall(refused("busy", "too many connections; try again"))
+                    conn.sendall(refused(ApiErrorCode.BUSY, "too many connections; try again"))
                 conn.close()
                 continue
             threading.Thread(target=self._serve, args=(conn,), daemon=True).start()
@@ -80,7 +81,9 @@ class ApiServer:
                     line, buffer = buffer.split(b"\n", 1)
                     conn.sendall(self._reply(line))
                 if len(buffer) > MAX_REQUEST:
-                    conn.sendall(refused("too-large", f"request over {MAX_REQUEST} bytes"))
+                    conn.sendall(
+                        refused(ApiErrorCode.TOO_LARGE, f"request over {MAX_REQUEST} bytes")
+                    )
                     return
         except OSError:
             return
@@ -94,4 +97,4 @@ class ApiServer:
         except RequestError as exc:
             return refused(exc.code, exc.message)
         except Exception as exc:  # a handler bug must not take the service down
-            return refused("failed", f"{type(exc).__name__}: {exc}")
+            return refused(ApiErrorCode.FAILED, f"{type(exc).__name__}: {exc}")
