@@ -6,7 +6,7 @@ Prints the pty's path, then answers until interrupted:
     prctl run --rig prototype --x 0.1378 --y 0.1378 --board serial:///dev/pts/N --yes
 
 The plant follows the real clock, the only time line two processes share (see
-prctl.boards.serial_emulator).
+prctl.boards.serial.emulator).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import signal
 import sys
 from types import FrameType
 
-from prctl.boards.serial_emulator import SerialEmulator
+from prctl.boards.serial.emulator import SerialEmulator
 from prctl.clock import MonotonicClock
 from prctl.config import load_rig
 from prctl.errors import PrctlError

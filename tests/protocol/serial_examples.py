@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from prctl.boards.serial_protocol import HelloReply
+from prctl.boards.serial.protocol import HelloReply
 
 BRIDGE = Path(__file__).resolve().parents[2] / "hal" / "serial-bridge"
 DOC = BRIDGE / "PROTOCOL.md"

@@ -26,7 +26,7 @@ def hexs(data: bytes | bytearray) -> str:
 
 
 class ScriptedPort:
-    """Implements `prctl.boards.serial_link.Port`."""
+    """Implements `prctl.boards.serial.link.Port`."""
 
     def __init__(self, script: Iterable[tuple[bytes, bytes]], time: VirtualTime) -> None:
         self.timeout: float | None = None

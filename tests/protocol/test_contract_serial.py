@@ -10,7 +10,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from prctl.boards.serial_emulator import SerialEmulator
+from prctl.boards.serial.emulator import SerialEmulator
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
 from tests.contract_suite import *  # noqa: F403

@@ -1,4 +1,4 @@
-"""The uldaq backend (prctl.boards.mcc) on the fake libuldaq: the exact calls it makes.
+"""The uldaq backend (prctl.boards.mcc.board) on the fake libuldaq: the exact calls it makes.
 
 Each scenario runs in a child (see tests/doubles/libuldaq/harness.py) that opens a
 board, drives it, prints what happened as JSON; the test compares that and the fake's

@@ -14,10 +14,10 @@ import pytest
 import serial
 
 from prctl.boards import open_board
-from prctl.boards.serial_emulator import SerialEmulator, rig_hello
-from prctl.boards.serial_protocol import HelloReply
-from prctl.boards.serialbridge import SerialBridgeBoard
-from prctl.boards.sim import SimBoard
+from prctl.boards.serial.board import SerialBridgeBoard
+from prctl.boards.serial.emulator import SerialEmulator, rig_hello
+from prctl.boards.serial.protocol import HelloReply
+from prctl.boards.sim.board import SimBoard
 from prctl.clock import MonotonicClock, VirtualClock
 from prctl.config import RigConfig, load_rig
 from prctl.errors import BoardError, BoardOpenError, BoardUrlError

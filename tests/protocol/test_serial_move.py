@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from prctl.boards import open_board
-from prctl.boards.serial_emulator import SerialEmulator
+from prctl.boards.serial.emulator import SerialEmulator
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
 from prctl.runner import MoveOptions, RunResult, Target, run_move

@@ -19,7 +19,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from prctl.boards.serial_protocol import (
+from prctl.boards.serial.protocol import (
     MAX_PAYLOAD,
     PROTOCOL_VERSION,
     SYNC,

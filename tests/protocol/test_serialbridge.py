@@ -16,9 +16,9 @@ from typing import Any
 import pytest
 
 from prctl.boards.registry import parse_board_url
-from prctl.boards.serial_link import HELLO_ATTEMPT_S, HELLO_BUDGET_S, Link
-from prctl.boards.serial_options import parse_serial_options
-from prctl.boards.serialbridge import ZERO_ATTEMPTS, SerialBridgeBoard, connect, open_board
+from prctl.boards.serial.board import ZERO_ATTEMPTS, SerialBridgeBoard, connect, open_board
+from prctl.boards.serial.link import HELLO_ATTEMPT_S, HELLO_BUDGET_S, Link
+from prctl.boards.serial.options import parse_serial_options
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig, validate_rig
 from prctl.errors import BoardError, BoardOpenError, BoardTimeoutError

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from prctl.boards.registry import open_board
-from prctl.boards.sim import SimBoard
+from prctl.boards.sim.board import SimBoard
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig
 from prctl.errors import BoardError

@@ -11,7 +11,7 @@ from typing import cast
 import pytest
 
 from prctl.boards import Board
-from prctl.boards.sim import SimBoard
+from prctl.boards.sim.board import SimBoard
 from prctl.config import RigConfig, load_rig
 from tests.contract_suite import *  # noqa: F403
 from tests.contract_suite import BoardFactory

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from prctl.boards import open_board
-from prctl.boards.sim import SimBoard
+from prctl.boards.sim.board import SimBoard
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
 from prctl.errors import BoardError

@@ -1,10 +1,10 @@
-"""uldaq error codes as prctl errors (prctl.boards.mcc_errors)."""
+"""uldaq error codes as prctl errors (prctl.boards.mcc.errors)."""
 
 from __future__ import annotations
 
 import pytest
 
-from prctl.boards.mcc_errors import ul_error
+from prctl.boards.mcc.errors import ul_error
 from prctl.errors import BoardError, BoardOpenError, BoardTimeoutError
 
 

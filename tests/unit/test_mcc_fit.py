@@ -1,4 +1,4 @@
-"""Whether an MCC device can run a rig (prctl.boards.mcc_fit), on plain capabilities."""
+"""Whether an MCC device can run a rig (prctl.boards.mcc.fit), on plain capabilities."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from prctl.boards.mcc_fit import (
+from prctl.boards.mcc.fit import (
     DeviceCaps,
     fit_problems,
     input_range,

@@ -1,4 +1,4 @@
-"""Which MCC device a uldaq:// URL names (prctl.boards.mcc_select), on plain inventories."""
+"""Which MCC device a uldaq:// URL names (prctl.boards.mcc.selection), on plain inventories."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import re
 import pytest
 
 from prctl.boards import parse_board_url
-from prctl.boards.mcc_select import Listed, select_device
+from prctl.boards.mcc.selection import Listed, select_device
 from prctl.errors import BoardOpenError, BoardUrlError
 
 THREE = [

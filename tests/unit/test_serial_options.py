@@ -7,7 +7,7 @@ import functools
 import pytest
 
 from prctl.boards.registry import parse_board_url
-from prctl.boards.serial_options import FORM, SerialOptions, parse_serial_options
+from prctl.boards.serial.options import FORM, SerialOptions, parse_serial_options
 from prctl.config import RigConfig, load_rig
 from prctl.errors import BoardUrlError
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from prctl.boards.mcc_driver import capabilities, import_uldaq, inventory, listed, release
-from prctl.boards.mcc_errors import UDEV_HINT
-from prctl.boards.mcc_fit import DeviceCaps, fit_problems
-from prctl.boards.mcc_select import NO_PERMISSION_SERIAL, Listed
+from prctl.boards.hints import UDEV_HINT
+from prctl.boards.mcc.driver import capabilities, import_uldaq, inventory, listed, release
+from prctl.boards.mcc.fit import DeviceCaps, fit_problems
+from prctl.boards.mcc.selection import NO_PERMISSION_SERIAL, Listed
 from prctl.errors import BoardError, DriverMissingError
 
 if TYPE_CHECKING:

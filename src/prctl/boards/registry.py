@@ -1,7 +1,7 @@
 """Board URLs and the backends behind their schemes, as pyserial's `serial_for_url`.
 
-A backend module is imported only when its scheme is opened, so the simulator and
-`prctl --help` never need a vendor driver. Each backend module defines:
+A backend package is imported only when its scheme is opened, so the simulator and
+`prctl --help` never need a vendor driver. Each backend package (`sim`, `mcc`, `serial`) exposes:
 
 - `FORM`: the URL form it expects, quoted in error messages;
 - `OPTIONS`: the query options it accepts;
@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 BACKENDS: dict[str, str] = {
     "sim": "prctl.boards.sim",
     "uldaq": "prctl.boards.mcc",
-    "serial": "prctl.boards.serialbridge",
+    "serial": "prctl.boards.serial",
 }
 
 

@@ -1,7 +1,7 @@
 """The `serial://` board URL: the device path and the link's options, checked before opening.
 
 The reply timeout bounds each round trip of the per-tick exchanges; the backend makes
-two per tick (see `prctl.boards.serialbridge`), so the 3 ms default leaves a 10 ms tick
+two per tick (see `prctl.boards.serial.board`), so the 3 ms default leaves a 10 ms tick
 4 ms even when both are slow, and a reply later than that is a board fault. A timeout
 over half the period trades that for overruns: a slow reply makes the tick late instead
 of failing the move (for a slow link, or a pty on a loaded machine). The watchdog is
@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 
 from prctl.boards.registry import BoardUrl
-from prctl.boards.serial_protocol import MAX_WATCHDOG_MS
+from prctl.boards.serial.protocol import MAX_WATCHDOG_MS
 from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig
 from prctl.errors import BoardUrlError

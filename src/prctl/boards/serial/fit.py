@@ -9,7 +9,7 @@ ATmega328P bridge's 10-bit A/D therefore needs `daq.ai_bits = 10` in the rig con
 
 from __future__ import annotations
 
-from prctl.boards.serial_protocol import HelloReply
+from prctl.boards.serial.protocol import HelloReply
 from prctl.config import RigConfig
 from prctl.errors import BoardOpenError
 

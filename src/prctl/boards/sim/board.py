@@ -24,7 +24,7 @@ import random
 
 from prctl.boards.base import BoardBase, BoardInfo, Inputs
 from prctl.boards.registry import BoardUrl
-from prctl.boards.sim_options import FORM, OPTIONS, SimOptions, parse_sim_options
+from prctl.boards.sim.options import FORM, OPTIONS, SimOptions, parse_sim_options
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import BoardError

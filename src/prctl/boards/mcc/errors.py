@@ -7,13 +7,8 @@ that stopped answering (`DEAD_DEV`, which is what a USB timeout returns, or
 
 from __future__ import annotations
 
+from prctl.boards.hints import UDEV_HINT
 from prctl.errors import BoardError, BoardOpenError, BoardTimeoutError
-
-UDEV_HINT = (
-    "install the udev rule hal/udev/60-prctl.rules (sudo cp hal/udev/60-prctl.rules "
-    "/etc/udev/rules.d/ && sudo udevadm control --reload-rules && sudo udevadm trigger) "
-    "and add yourself to group prctl (sudo usermod -aG prctl $USER, then log in again)"
-)
 
 INSTALL_HINT = "install it with: sudo scripts/install-libuldaq.sh (see hal/README.md)"
 

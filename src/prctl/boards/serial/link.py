@@ -1,6 +1,6 @@
 """One request at a time over a serial port, each reply awaited by a deadline.
 
-The codec (`serial_protocol.HostSession`) numbers requests and checks replies; this is
+The codec (`protocol.HostSession`) numbers requests and checks replies; this is
 the thin I/O shell around it: write the frame, read until the reply is complete or the
 deadline passes, and apply the protocol's inter-byte rule (a partial frame followed by
 2 ms of silence is rescanned, which frees a reply hidden behind a false sync). After
@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable
 from typing import Protocol, TypeVar
 
-from prctl.boards.serial_protocol import (
+from prctl.boards.serial.protocol import (
     INTER_BYTE_TIMEOUT_MS,
     ExchangeReply,
     HelloReply,

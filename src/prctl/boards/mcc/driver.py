@@ -10,9 +10,9 @@ from __future__ import annotations
 import contextlib
 from typing import Any
 
-from prctl.boards.mcc_errors import INSTALL_HINT, ul_error
-from prctl.boards.mcc_fit import DeviceCaps
-from prctl.boards.mcc_select import Listed
+from prctl.boards.mcc.errors import INSTALL_HINT, ul_error
+from prctl.boards.mcc.fit import DeviceCaps
+from prctl.boards.mcc.selection import Listed
 from prctl.errors import BoardError, BoardOpenError, DriverMissingError
 
 #: input modes as the rig config spells them -> uldaq.AiInputMode names

@@ -1,7 +1,7 @@
 """A microcontroller DAQ on USB serial (`serial://`; hal/serial-bridge/PROTOCOL.md).
 
 Opening: the port (pyserial, imported here only), HELLO (retried while an Arduino boots
-after the port's DTR reset), a check that the bridge fits the rig (`serial_fit`),
+after the port's DTR reset), a check that the bridge fits the rig (`fit`),
 SET_WATCHDOG, then ZERO, so the outputs start at 0 V whatever an earlier host left.
 
 Per tick the loop calls `read_inputs` then `write_outputs`, and the protocol has one
@@ -40,11 +40,11 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs
-from prctl.boards.mcc_errors import UDEV_HINT
-from prctl.boards.serial_fit import check_fit
-from prctl.boards.serial_link import STALL_S, Link, Port
-from prctl.boards.serial_options import FORM, OPTIONS, SerialOptions, parse_serial_options
-from prctl.boards.serial_protocol import (
+from prctl.boards.hints import UDEV_HINT
+from prctl.boards.serial.fit import check_fit
+from prctl.boards.serial.link import STALL_S, Link, Port
+from prctl.boards.serial.options import FORM, OPTIONS, SerialOptions, parse_serial_options
+from prctl.boards.serial.protocol import (
     ExchangeRequest,
     HelloReply,
     SetWatchdogRequest,

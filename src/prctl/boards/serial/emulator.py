@@ -30,9 +30,8 @@ from dataclasses import replace
 from types import TracebackType
 from typing import Self
 
-from prctl.boards import sim
 from prctl.boards.registry import parse_board_url
-from prctl.boards.serial_protocol import (
+from prctl.boards.serial.protocol import (
     DEFAULT_WATCHDOG_MS,
     INTER_BYTE_TIMEOUT_MS,
     MAX_DEVICE_ID,
@@ -52,6 +51,7 @@ from prctl.boards.serial_protocol import (
     ZeroRequest,
     encode_reply,
 )
+from prctl.boards.sim import board as sim
 from prctl.clock import Clock, VirtualClock
 from prctl.config import RigConfig
 from prctl.errors import BoardUrlError

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs
-from prctl.boards.mcc_driver import (
+from prctl.boards.mcc.driver import (
     INPUT_MODES,
     board_error,
     capabilities,
@@ -26,8 +26,8 @@ from prctl.boards.mcc_driver import (
     listed,
     release,
 )
-from prctl.boards.mcc_fit import DeviceCaps, run_ranges
-from prctl.boards.mcc_select import select_device
+from prctl.boards.mcc.fit import DeviceCaps, run_ranges
+from prctl.boards.mcc.selection import select_device
 from prctl.errors import BoardError, BoardOpenError
 
 if TYPE_CHECKING:

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from prctl.boards.mcc_errors import UDEV_HINT
+from prctl.boards.hints import UDEV_HINT
 from prctl.boards.registry import BoardUrl
 from prctl.errors import BoardOpenError, BoardUrlError
 
