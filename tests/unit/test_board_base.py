@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from prctl.boards.base import BoardBase, clamp_outputs
+from prctl.boards.base import BoardBase, clamp_outputs, zero_with_retries
 from prctl.errors import BoardError
 
 
@@ -69,3 +69,43 @@ def test_the_context_manager_closes_on_an_exception() -> None:
     with pytest.raises(KeyError), board:
         raise KeyError("mid-move")
     assert board.calls == ["zero", "release"]
+
+
+class _Flaky:
+    """A zero that fails its first `failures` calls."""
+
+    def __init__(self, failures: int) -> None:
+        self.failures = failures
+        self.calls = 0
+
+    def __call__(self) -> None:
+        self.calls += 1
+        if self.calls <= self.failures:
+            raise BoardError(f"attempt {self.calls} failed")
+
+
+def test_zero_is_retried_until_it_returns() -> None:
+    zero = _Flaky(failures=2)
+    assert zero_with_retries(zero, 3, BoardError) is None
+    assert zero.calls == 3
+
+
+def test_zero_gives_up_with_the_last_error() -> None:
+    zero = _Flaky(failures=5)
+    error = zero_with_retries(zero, 2, BoardError)
+    assert str(error) == "attempt 2 failed"
+    assert zero.calls == 2
+
+
+def test_zero_is_tried_once_even_with_no_attempts_to_spare() -> None:
+    zero = _Flaky(failures=0)
+    assert zero_with_retries(zero, 0, BoardError) is None
+    assert zero.calls == 1
+
+
+def test_an_error_zero_does_not_expect_propagates_at_once() -> None:
+    def zero() -> None:
+        raise KeyError("bug")
+
+    with pytest.raises(KeyError):
+        zero_with_retries(zero, 3, BoardError)

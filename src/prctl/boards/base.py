@@ -7,9 +7,10 @@ the loop's I/O time is two measurable calls whatever the backend.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from types import TracebackType
-from typing import Protocol, Self
+from typing import Protocol, Self, TypeVar
 
 from prctl.errors import BoardError
 
@@ -83,6 +84,30 @@ def clamp_outputs(
         if not math.isfinite(volts):
             raise BoardError(f"D/A command {name} = {volts!r} V is not a finite voltage")
     return (min(max(ao0_v, low), high), min(max(ao1_v, low), high))
+
+
+E = TypeVar("E", bound=Exception)
+
+
+def zero_with_retries(zero: Callable[[], object], attempts: int, catching: type[E]) -> E | None:
+    """Call `zero` until it returns, at most `attempts` times (at least once).
+
+    None once a call returned, else the last call's error. Zeroing is retried because
+    its first try can meet what the fault left behind (a serial reply still on its
+    way, a USB call that times out once); only `catching` errors are retried, anything
+    else propagates at once.
+    """
+    for _ in range(attempts - 1):
+        try:
+            zero()
+        except catching:
+            continue
+        return None
+    try:
+        zero()
+    except catching as exc:
+        return exc
+    return None
 
 
 class BoardBase:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.boards.base import Board
+from prctl.boards.base import Board, zero_with_retries
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import BoardError, MoveCancelledError, SafetyError
@@ -220,15 +220,8 @@ def _run_loop(
 
 def _zero(board: Board) -> str | None:
     """Drive both outputs to 0 V; None once a zero write returned, else the last error."""
-    error = "not attempted"
-    for _ in range(ZERO_ATTEMPTS):
-        try:
-            board.zero()
-        except Exception as exc:
-            error = str(exc) or type(exc).__name__
-            continue
-        return None
-    return error
+    error = zero_with_retries(board.zero, ZERO_ATTEMPTS, Exception)
+    return None if error is None else str(error) or type(error).__name__
 
 
 def _played_inputs(samples: SampleBuffer) -> NDArray[np.float64]:

@@ -39,7 +39,7 @@ import errno
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs
+from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs, zero_with_retries
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.serial.fit import check_fit
 from prctl.boards.serial.link import STALL_S, Link, Port
@@ -203,19 +203,14 @@ class SerialBridgeBoard(BoardBase):
 
     def _try_zero(self) -> BoardError | None:
         """None once a ZERO was acknowledged, else the last attempt's error."""
-        error: BoardError | None = None
-        for _ in range(ZERO_ATTEMPTS):
-            try:
-                # the replies a fault abandoned may still arrive: not a reason to fail
-                zero = self._link.session.start(ZeroRequest(), skip_late=True)
-                reply = self._link.request(zero, self._timeout)
-            except BoardError as exc:
-                error = exc
-                continue
-            self._codes = self._zero_codes
-            self._count(reply.status)
-            return None
-        return error
+        return zero_with_retries(self._zero_once, ZERO_ATTEMPTS, BoardError)
+
+    def _zero_once(self) -> None:
+        # the replies a fault abandoned may still arrive: not a reason to fail
+        zero = self._link.session.start(ZeroRequest(), skip_late=True)
+        reply = self._link.request(zero, self._timeout)
+        self._codes = self._zero_codes
+        self._count(reply.status)
 
     def _exchange(self, codes: tuple[int, ...]) -> tuple[float, ...]:
         """One EXCHANGE: the volts on every A/D channel of the device, sampled as it arrived."""
