@@ -63,6 +63,19 @@ class BoardError(PrctlError, RuntimeError):
         super().__init__(message)
 
 
+class ProtocolError(BoardError):
+    """Bytes or a message that break the serial-bridge protocol (a codec refusal).
+
+    `code` is the protocol's error code for it, the one a device answers with in its
+    ERROR reply, so both sides name a refusal alike.
+    """
+
+    code: int
+
+    def __init__(self, message: str, *, code: int) -> None:
+        super().__init__(message, code=code)
+
+
 class BoardOpenError(BoardError):
     """The board cannot be opened or lacks what the rig needs; nothing has moved."""
 

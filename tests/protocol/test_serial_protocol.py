@@ -14,6 +14,7 @@ import shutil
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import assume, given, settings
@@ -469,7 +470,7 @@ def test_reply_round_trip(seq: int, reply: Reply) -> None:
 
 
 @given(st.integers(0, 255), requests)
-def test_request_round_trip(seq: int, request: Request) -> None:
+def test_request_round_trip(seq: int, request: Request[Any]) -> None:
     wire = encode_request(seq, request)
     assert wire == ref_frame(seq, request.TYPE, request.payload())
     frame = only_frame(wire)

@@ -4,7 +4,7 @@
  *
  * Portable C99 with no AVR headers, so the host build (make host-test) runs the very
  * code the microcontroller runs and the Python tests can compare it byte for byte
- * with src/prctl/boards/serial_protocol.py.
+ * with src/prctl/boards/serial/protocol/.
  */
 #ifndef PRCTL_PROTOCOL_H
 #define PRCTL_PROTOCOL_H

@@ -28,7 +28,7 @@ import threading
 import tty
 from dataclasses import replace
 from types import TracebackType
-from typing import Self
+from typing import Any, Self
 
 from prctl.boards.registry import parse_board_url
 from prctl.boards.serial.protocol import (
@@ -37,6 +37,7 @@ from prctl.boards.serial.protocol import (
     MAX_DEVICE_ID,
     PROTOCOL_VERSION,
     DeviceSession,
+    ErrorCode,
     ErrorReply,
     ExchangeReply,
     ExchangeRequest,
@@ -44,6 +45,7 @@ from prctl.boards.serial.protocol import (
     HelloRequest,
     Incoming,
     Reply,
+    Request,
     SetWatchdogReply,
     SetWatchdogRequest,
     Status,
@@ -190,9 +192,7 @@ class SerialEmulator:
         while data:
             data = data[os.write(self._master, data) :]
 
-    def _handle(
-        self, message: HelloRequest | ExchangeRequest | ZeroRequest | SetWatchdogRequest
-    ) -> Reply:
+    def _handle(self, message: Request[Any]) -> Reply:
         if isinstance(message, HelloRequest):
             # A new session: flags from before it would only mislead the new host.
             self._take_status()
@@ -202,8 +202,11 @@ class SerialEmulator:
         if isinstance(message, ZeroRequest):
             self._zero()
             return ZeroReply(self._take_status())
-        self._watchdog_ms = message.timeout_ms
-        return SetWatchdogReply(message.timeout_ms)
+        if isinstance(message, SetWatchdogRequest):
+            self._watchdog_ms = message.timeout_ms
+            return SetWatchdogReply(message.timeout_ms)
+        # registered on the host's side but not taught to this device yet
+        return ErrorReply(ErrorCode.UNKNOWN_TYPE, message.TYPE)
 
     def _exchange(self, codes: tuple[int, ...]) -> ExchangeReply:
         full = (1 << self._dac.bits) - 1
