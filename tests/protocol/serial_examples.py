@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from prctl.boards.serial.protocol import HelloReply
+from prctl.boards.serial.protocol import Frame, FrameDecoder, HelloReply
 
 BRIDGE = Path(__file__).resolve().parents[2] / "hal" / "serial-bridge"
 DOC = BRIDGE / "PROTOCOL.md"
@@ -53,6 +53,18 @@ def ex(name: str) -> bytes:
     return bytes.fromhex(EXAMPLES[name])
 
 
+HELLO = ex("hello-request")
+EXCHANGE = ex("exchange-request")
+
+
+def only_frame(data: bytes) -> Frame:
+    """The one frame `data` holds, with nothing left over."""
+    decoder = FrameDecoder()
+    [frame] = decoder.feed(data)
+    assert decoder.pending == 0
+    return frame
+
+
 def ref_crc(data: bytes) -> int:
     """CRC-16/CCITT-FALSE bit by bit, straight from its definition."""
     crc = 0xFFFF
@@ -67,3 +79,17 @@ def ref_crc(data: bytes) -> int:
 def ref_frame(seq: int, msg_type: int, payload: bytes) -> bytes:
     body = bytes((len(payload), seq, msg_type)) + payload
     return b"\xa5\x5a" + body + ref_crc(body).to_bytes(2, "big")
+
+
+def flip_bit(wire: bytes, k: int, bit: int) -> bytes:
+    """`wire` with one bit flipped somewhere after its sync bytes."""
+    k %= len(wire) - 2  # damage after the sync, so it is not a different garbage case
+    out = bytearray(wire)
+    out[2 + k] ^= 1 << bit
+    return bytes(out)
+
+
+def drop_byte(wire: bytes, k: int) -> bytes:
+    """`wire` with one byte lost."""
+    k %= len(wire)
+    return wire[:k] + wire[k + 1 :]

@@ -1,6 +1,6 @@
 /*
  * Host build of protocol.c and device.c with stub hardware, driven by
- * tests/protocol/test_serial_protocol.py to compare the firmware with the Python codec.
+ * tests/protocol/test_serial_firmware.py to compare the firmware with the Python codec.
  *
  *   host_test selftest     known answers; exit status 1 on a mismatch
  *   host_test crc          stdin: a hex string a line; stdout: its CRC, 4 hex digits
