@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import ClassVar
 
 import pytest
 import serial
@@ -16,7 +18,15 @@ import serial
 from prctl.boards import open_board
 from prctl.boards.serial.board import SerialBridgeBoard
 from prctl.boards.serial.emulator import SerialEmulator, rig_hello
-from prctl.boards.serial.protocol import HelloReply
+from prctl.boards.serial.protocol import (
+    ErrorCode,
+    ErrorReply,
+    HelloReply,
+    MsgType,
+    Reply,
+    Request,
+    ZeroReply,
+)
 from prctl.boards.sim.board import SimBoard
 from prctl.clock import MonotonicClock, VirtualClock
 from prctl.config import RigConfig, load_rig
@@ -229,3 +239,21 @@ def test_prctl_zero_zeroes_a_bridge_left_driven() -> None:
         assert "every D/A output at 0 V" in result.stdout
         assert emulator.outputs == (0.0, 0.0)
         assert emulator.answered["ZeroRequest"] == 2  # at open and at close
+
+
+@dataclass(frozen=True)
+class _Untaught(Request[ZeroReply]):
+    """A request the host side could register before the emulator learns to answer it."""
+
+    TYPE: ClassVar[MsgType] = MsgType.ZERO_REPLY
+    REPLY: ClassVar[type[Reply]] = ZeroReply
+
+    def payload(self) -> bytes:
+        return b""
+
+
+def test_a_request_the_emulator_was_not_taught_is_refused_as_unknown(
+    emulator: SerialEmulator,
+) -> None:
+    answer = emulator.reply_to(_Untaught())
+    assert answer == ErrorReply(ErrorCode.UNKNOWN_TYPE, MsgType.ZERO_REPLY)

@@ -186,13 +186,14 @@ class SerialEmulator:
             reply = message  # refused: feeds no watchdog, changes nothing
         else:
             self._last_accept = now
-            reply = self._handle(message)
+            reply = self.reply_to(message)
         self.answered[type(message).__name__] = self.answered.get(type(message).__name__, 0) + 1
         data = encode_reply(item.seq, reply)
         while data:
             data = data[os.write(self._master, data) :]
 
-    def _handle(self, message: Request[Any]) -> Reply:
+    def reply_to(self, message: Request[Any]) -> Reply:
+        """What the device answers to an accepted request (and does on receiving it)."""
         if isinstance(message, HelloRequest):
             # A new session: flags from before it would only mislead the new host.
             self._take_status()
