@@ -28,16 +28,16 @@ import threading
 import tty
 from dataclasses import replace
 from types import TracebackType
-from typing import Self
+from typing import Any, Self
 
-from prctl.boards import sim
 from prctl.boards.registry import parse_board_url
-from prctl.boards.serial_protocol import (
+from prctl.boards.serial.protocol import (
     DEFAULT_WATCHDOG_MS,
     INTER_BYTE_TIMEOUT_MS,
     MAX_DEVICE_ID,
     PROTOCOL_VERSION,
     DeviceSession,
+    ErrorCode,
     ErrorReply,
     ExchangeReply,
     ExchangeRequest,
@@ -45,6 +45,7 @@ from prctl.boards.serial_protocol import (
     HelloRequest,
     Incoming,
     Reply,
+    Request,
     SetWatchdogReply,
     SetWatchdogRequest,
     Status,
@@ -52,6 +53,7 @@ from prctl.boards.serial_protocol import (
     ZeroRequest,
     encode_reply,
 )
+from prctl.boards.sim import board as sim
 from prctl.clock import Clock, VirtualClock
 from prctl.config import RigConfig
 from prctl.errors import BoardUrlError
@@ -184,15 +186,14 @@ class SerialEmulator:
             reply = message  # refused: feeds no watchdog, changes nothing
         else:
             self._last_accept = now
-            reply = self._handle(message)
+            reply = self.reply_to(message)
         self.answered[type(message).__name__] = self.answered.get(type(message).__name__, 0) + 1
         data = encode_reply(item.seq, reply)
         while data:
             data = data[os.write(self._master, data) :]
 
-    def _handle(
-        self, message: HelloRequest | ExchangeRequest | ZeroRequest | SetWatchdogRequest
-    ) -> Reply:
+    def reply_to(self, message: Request[Any]) -> Reply:
+        """What the device answers to an accepted request (and does on receiving it)."""
         if isinstance(message, HelloRequest):
             # A new session: flags from before it would only mislead the new host.
             self._take_status()
@@ -202,8 +203,11 @@ class SerialEmulator:
         if isinstance(message, ZeroRequest):
             self._zero()
             return ZeroReply(self._take_status())
-        self._watchdog_ms = message.timeout_ms
-        return SetWatchdogReply(message.timeout_ms)
+        if isinstance(message, SetWatchdogRequest):
+            self._watchdog_ms = message.timeout_ms
+            return SetWatchdogReply(message.timeout_ms)
+        # registered on the host's side but not taught to this device yet
+        return ErrorReply(ErrorCode.UNKNOWN_TYPE, message.TYPE)
 
     def _exchange(self, codes: tuple[int, ...]) -> ExchangeReply:
         full = (1 << self._dac.bits) - 1
