@@ -21,6 +21,9 @@ from typing import Any
 
 import pytest
 
+from prctl.boards.serial_emulator import SerialEmulator
+from prctl.clock import MonotonicClock
+from prctl.config import load_rig
 from tests.doubles.libuldaq import harness
 from tests.sandbox.confine import run_confined
 from tests.sandbox.policy import UNIT, Listed, Policy, merge_list, read_policy, with_setting
@@ -113,6 +116,19 @@ def test_the_uldaq_backend_opens_and_zeroes_in_the_sandbox(
     calls = log.read_text().splitlines()
     assert calls[0] == f"ulConnectDaqDevice {SERIAL} -> 0"
     assert any(c.startswith(f"ulAOutArray {SERIAL} ") and c.endswith("-> 0") for c in calls)
+
+
+def test_the_serial_backend_opens_and_zeroes_in_the_sandbox(unit_policy: Policy) -> None:
+    # pyserial's open and its termios and modem-line ioctls, on the emulator's pty
+    with SerialEmulator(load_rig("prototype"), MonotonicClock()) as emulator:
+        url = f"serial://{emulator.path}?timeout=200ms"
+        argv = [sys.executable, "-m", "prctl", "zero", "--board", url]
+        out = harness.assert_ok(run_confined(unit_policy, argv))
+        # the whole session came through: hello, watchdog set-up, the zeroing writes
+        assert emulator.answered["HelloRequest"] == 1
+        assert emulator.answered["ZeroRequest"] >= 1
+        assert emulator.outputs == (0.0, 0.0)
+    assert "every D/A output at 0 V" in out
 
 
 def test_the_unit_is_read_as_systemd_reads_it(unit_policy: Policy) -> None:
