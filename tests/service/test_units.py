@@ -1,4 +1,4 @@
-"""The systemd units: `systemd-analyze verify` silent, security exposure under 2.
+"""The systemd units: `systemd-analyze verify` silent, security exposure under 1.
 
 systemd-analyze works offline on a root directory holding the distribution's units, our
 units and a stand-in for the installed `prctl`, so no running systemd is needed.
@@ -69,8 +69,13 @@ def _exposure(root: Path) -> float:
     return float(found.group(1))
 
 
-def test_security_exposure_is_under_2(tmp_path: Path) -> None:
-    assert _exposure(_root(tmp_path)) < 2.0
+#: 0.8 measured with systemd 252 (tests/sandbox shows what the remaining relaxations are
+#: for); the margin is for other systemd versions' weights
+EXPOSURE_LIMIT = 1.0
+
+
+def test_security_exposure_is_under_the_limit(tmp_path: Path) -> None:
+    assert _exposure(_root(tmp_path)) < EXPOSURE_LIMIT
 
 
 def test_exposure_measure_can_fail(tmp_path: Path) -> None:
@@ -79,7 +84,7 @@ def test_exposure_measure_can_fail(tmp_path: Path) -> None:
         for line in (UNITS / "prctl@.service").read_text().splitlines()
         if not line.startswith(("Protect", "Private", "Restrict", "SystemCall", "Capability"))
     )
-    assert _exposure(_root(tmp_path, bare)) > 2.0
+    assert _exposure(_root(tmp_path, bare)) > EXPOSURE_LIMIT
 
 
 @pytest.mark.parametrize(
