@@ -1,4 +1,4 @@
-"""Launcher: apply a unit's seccomp restrictions to itself, then execute the target.
+"""Launcher: apply a unit's seccomp restrictions and private network, then run the target.
 
     python -m tests.sandbox.confine POLICY_JSON PROGRAM [ARG...]
 
@@ -35,19 +35,17 @@ from tests.sandbox.seccomp import (
 
 ROOT = Path(__file__).parents[2]
 CLONE_NEWNET = 0x40000000
-CLONE_NEWUSER = 0x10000000
 SHM_EXEC = 0o100000
 
 
 def private_network() -> None:
     """A network namespace of its own, as `PrivateNetwork=yes` gives the service."""
     libc = ctypes.CDLL(None, use_errno=True)
-    if libc.unshare(CLONE_NEWNET) == 0:
-        return
-    # Without CAP_SYS_ADMIN a user namespace first makes the network namespace allowed.
-    if ctypes.get_errno() != errno.EPERM or libc.unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0:
-        code = ctypes.get_errno()
-        raise OSError(code, f"unshare (PrivateNetwork=yes): {os.strerror(code)}")
+    if libc.unshare(CLONE_NEWNET) != 0:
+        raise OSError(
+            ctypes.get_errno(),
+            "unshare(CLONE_NEWNET) for PrivateNetwork=yes needs CAP_SYS_ADMIN (root, as CI)",
+        )
 
 
 def address_families(families: Listed) -> Filter:
@@ -58,9 +56,6 @@ def address_families(families: Listed) -> Filter:
     if not families.allow:
         for number in numbers:
             rules.add(refuse, "socket", [ArgCmp(0, CMP_EQ, number)])
-        return rules
-    if not numbers:
-        rules.add(refuse, "socket")
         return rules
     # systemd's allow list: below the lowest, above the highest, and every gap between
     rules.add(refuse, "socket", [ArgCmp(0, CMP_LT, numbers[0])])

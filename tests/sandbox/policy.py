@@ -195,11 +195,14 @@ def read_policy(text: str) -> Policy:
     )
 
 
-def with_setting(text: str, key: str, value: str) -> str:
-    """The unit `text` with its `key=` lines replaced by one `key=value` where the first was."""
+def with_setting(text: str, key: str, *values: str) -> str:
+    """The unit `text` with its `key=` lines replaced by `key=VALUE` lines where the first was.
+
+    No value: the setting is gone.
+    """
     lines = text.splitlines(keepends=True)
     first = next((i for i, line in enumerate(lines) if line.startswith(f"{key}=")), None)
     assert first is not None, f"the unit has no {key}="
-    kept = [line for i, line in enumerate(lines) if i == first or not line.startswith(f"{key}=")]
-    kept[first] = f"{key}={value}\n"
-    return "".join(kept)
+    new = [f"{key}={value}\n" for value in values]
+    kept = [line for line in lines if not line.startswith(f"{key}=")]
+    return "".join(kept[:first] + new + kept[first:])

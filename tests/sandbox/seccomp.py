@@ -11,6 +11,7 @@ emulation needs are bound; `seccomp_rule_add_array` is used rather than the vari
 from __future__ import annotations
 
 import ctypes
+import functools
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -50,6 +51,7 @@ class _ArgCmp(ctypes.Structure):
     )
 
 
+@functools.cache
 def _library() -> ctypes.CDLL:
     lib = ctypes.CDLL(LIBRARY, use_errno=True)
     lib.seccomp_init.argtypes = [ctypes.c_uint32]

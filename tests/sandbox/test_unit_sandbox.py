@@ -14,6 +14,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import signal
 import socket
 import sys
 from pathlib import Path
@@ -78,12 +79,29 @@ def test_the_emulation_enforces_each_restriction(unit_policy: Policy) -> None:
     assert (free["inet_socket"], confined["inet_socket"]) == ("ok", "EAFNOSUPPORT")
 
 
-def test_the_probe_would_see_the_loop_s_calls_refused() -> None:
-    text = UNIT.read_text().replace(
-        "SystemCallFilter=sched_setscheduler\n", "SystemCallFilter=~@memlock\n"
-    )
+@pytest.mark.parametrize(
+    "filters",
+    [
+        ["@system-service", "~@privileged @resources @memlock"],  # an allow list, reduced
+        ["~@resources @memlock"],  # a deny list
+    ],
+)
+def test_the_probe_would_see_the_loop_s_calls_refused(filters: list[str]) -> None:
+    text = with_setting(UNIT.read_text(), "SystemCallFilter", *filters)
     report = probe(read_policy(text))
     assert (report["sched_setscheduler"], report["mlockall"]) == ("EPERM", "EPERM")
+
+
+def test_without_an_error_number_a_refused_call_kills_the_process() -> None:
+    text = with_setting(UNIT.read_text(), "SystemCallFilter", "~@resources")
+    policy = read_policy(with_setting(text, "SystemCallErrorNumber"))
+    proc = run_confined(policy, [sys.executable, "-m", "tests.sandbox.probe"])
+    assert proc.returncode == -signal.SIGSYS, proc.stderr
+
+
+def test_a_deny_list_of_families_is_applied_too() -> None:
+    text = with_setting(UNIT.read_text(), "RestrictAddressFamilies", "~AF_NETLINK")
+    assert probe(read_policy(text))["libusb_init"] == LIBUSB_ERROR_OTHER
 
 
 RT_CHILD = """
