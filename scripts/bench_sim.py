@@ -23,8 +23,8 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from prctl.config import RigConfig, load_rig
-from prctl.inverse_model import CommandTable
-from prctl.moveplan import home_pose, plan_table
+from prctl.plan.inverse_model import CommandTable
+from prctl.plan.moveplan import home_pose, plan_table
 from prctl.plant import simulate_dac
 from prctl.plant.dynamics import Drives, Modes, State, make_dynamics
 from prctl.plant.electronics import Converter, motor_volts

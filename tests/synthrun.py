@@ -1,6 +1,6 @@
 """A synthetic run directory that follows the record contract (SPEC.md §8, §9).
 
-Built from the real planned table (`prctl.moveplan.plan_table`) and made-up measurements
+Built from the real planned table (`prctl.plan.moveplan.plan_table`) and made-up measurements
 (a lagging, slightly wavy follow of the plan, loop-back with noise, two ticks that
 overran), so the reader and the figures are tested without the runner.
 """
@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 
 from prctl.config import RigConfig, load_rig
-from prctl.moveplan import plan_table
-from prctl.planner import Pose
+from prctl.plan.moveplan import plan_table
+from prctl.plan.planner import Pose
 from prctl.tablefile import write_table_csv
 
 SETTLE_TICKS = 20

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.inverse_model import CommandTable
+from prctl.plan.inverse_model import CommandTable
 
 METRE_PER_INCH = 0.0254
 

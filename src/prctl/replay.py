@@ -17,7 +17,7 @@ import numpy as np
 from prctl.comparison import Comparison, FloatArray, compare_joint
 from prctl.config import RigConfig
 from prctl.errors import ConfigError
-from prctl.planner import Pose
+from prctl.plan.planner import Pose
 from prctl.records.reader import RunRecord
 from prctl.runner.outcome import picture_error
 

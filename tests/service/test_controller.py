@@ -12,7 +12,7 @@ from prctl.boards.sim import SimBoard
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig
 from prctl.errors import BoardError
-from prctl.moveplan import home_pose
+from prctl.plan.moveplan import home_pose
 from prctl.runner import Target
 from prctl.service.controller import Controller, MoveSettings
 from prctl.service.protocol import RequestError, ok

@@ -12,7 +12,7 @@ from prctl.boards.sim import SimBoard
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig
 from prctl.errors import BoardError
-from prctl.moveplan import home_pose, plan_table
+from prctl.plan.moveplan import home_pose, plan_table
 from prctl.plant import simulate_dac
 
 LSB = 10.0 / 4096  # the shipped rigs' 12-bit converters over +-5 V

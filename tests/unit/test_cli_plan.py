@@ -12,8 +12,8 @@ import pytest
 
 from prctl.config import load_rig, shipped_dir
 from prctl.legacy import METRE_PER_INCH, TABLE_FILES
-from prctl.moveplan import plan_table
-from prctl.planner import Pose
+from prctl.plan.moveplan import plan_table
+from prctl.plan.planner import Pose
 from prctl.tablefile import read_table_csv
 from tests.unit.cli import one_error_line, prctl
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from prctl.config import Motor, load_rig
-from prctl.links import link_loads
+from prctl.plan.links import link_loads
 from prctl.plant.dynamics import Drives, make_rates
 from prctl.plant.electronics import Converter, amplifier
 

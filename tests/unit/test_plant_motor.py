@@ -9,7 +9,7 @@ import pytest
 
 from prctl.config import Motor, RigConfig, load_rig
 from prctl.errors import ConfigError
-from prctl.moveplan import home_pose
+from prctl.plan.moveplan import home_pose
 from prctl.plant import Plant
 
 PERIOD = 0.01

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from prctl.config import RigConfig, load_rig, with_plant
-from prctl.inverse_model import CommandTable
-from prctl.moveplan import home_pose, plan_table
-from prctl.planner import tip
+from prctl.plan.inverse_model import CommandTable
+from prctl.plan.moveplan import home_pose, plan_table
+from prctl.plan.planner import tip
 from prctl.plant import SimRun, simulate_dac
 
 INCH = 0.0254

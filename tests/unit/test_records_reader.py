@@ -12,7 +12,7 @@ import pytest
 
 from prctl.config import load_rig
 from prctl.errors import ConfigError
-from prctl.moveplan import plan_table
+from prctl.plan.moveplan import plan_table
 from prctl.records.reader import load_run, record_rig
 from tests.synthrun import START, TARGET_M, MakeRun
 

@@ -17,7 +17,7 @@ from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig
 from prctl.errors import MoveCancelledError, UnreachableError
 from prctl.legacy import AD_FILES, TABLE_FILES
-from prctl.moveplan import home_pose, plan_table
+from prctl.plan.moveplan import home_pose, plan_table
 from prctl.runner import AbortRequest, MoveOptions, PlannedMove, Progress, Target, run_move
 from prctl.runner.abort import EXIT_INTERRUPTED
 from prctl.runner.buffer import COLUMNS

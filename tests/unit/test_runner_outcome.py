@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from prctl.config import RigConfig, load_rig
-from prctl.planner import Pose
+from prctl.plan.planner import Pose
 from prctl.runner import buffer as col
 from prctl.runner.outcome import final_pose, picture_error, reached
 

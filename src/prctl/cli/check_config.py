@@ -22,7 +22,7 @@ def check_config(
 ) -> None:
     """Validate a rig config and print the derived constants (tau_m, tau_e, KD, currents)."""
     from prctl.config import with_plant
-    from prctl.derived import derive
+    from prctl.plan.derived import derive
 
     config = options.rig(rig)
     if plant is not None:

@@ -6,7 +6,7 @@ from rich.console import Console
 from rich.table import Table
 
 from prctl.config import Motor, RigConfig
-from prctl.derived import Derived
+from prctl.plan.derived import Derived
 from prctl.units import from_si
 
 #: motor fields: (SI unit shown, the thesis's unit)

@@ -34,8 +34,8 @@ def plan(
     ] = False,
 ) -> None:
     """Plan a move and compute its command table; writes DIR/table.csv and DIR/legacy/."""
-    from prctl.moveplan import home_pose, plan_table
-    from prctl.planner import Pose
+    from prctl.plan.moveplan import home_pose, plan_table
+    from prctl.plan.planner import Pose
     from prctl.tablefile import save_table
 
     config = options.rig(rig)

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from prctl.config import Geometry
 from prctl.figures.canvas import new_figure
-from prctl.planner import tip
+from prctl.plan.planner import tip
 from prctl.records.reader import RunRecord
 
 

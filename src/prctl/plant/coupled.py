@@ -6,7 +6,7 @@ import math
 
 from prctl.config import RigConfig
 from prctl.errors import ConfigError
-from prctl.planner import Pose
+from prctl.plan.planner import Pose
 from prctl.plant.dynamics import Drives, Modes, State, make_dynamics
 from prctl.plant.stepper import integrate
 

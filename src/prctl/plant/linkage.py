@@ -1,6 +1,6 @@
 """The PR linkage's constants for the plant, with the equations they enter.
 
-Seed A.32 (`prctl.links.link_loads`, numpy), rearranged for the hot loop. In joint
+Seed A.32 (`prctl.plan.links.link_loads`, numpy), rearranged for the hot loop. In joint
 coordinates, with `m` the motor inertia reflected to the joint (J * gearing**2) and
 `f` the motor's generalised force at the joint (gearing * motor torque - external load):
 

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from prctl.config import RigConfig
-from prctl.planner import Pose
+from prctl.plan.planner import Pose
 from prctl.plant.coupled import DEFAULT_STEP, Plant
 from prctl.plant.electronics import Converter, motor_volts
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from prctl.config import RigConfig
-from prctl.inverse_model import CommandTable
+from prctl.plan.inverse_model import CommandTable
 from prctl.runner.pid import Pid
 
 Mode = Literal["feedforward", "pid"]

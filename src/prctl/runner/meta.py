@@ -14,7 +14,7 @@ import prctl
 from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
-from prctl.inverse_model import CommandTable
+from prctl.plan.inverse_model import CommandTable
 from prctl.runner.buffer import COLUMNS
 from prctl.runner.control import PHASES, Mode
 from prctl.runner.outcome import PictureError

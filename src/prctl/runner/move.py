@@ -22,10 +22,10 @@ from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import BoardError, MoveCancelledError, SafetyError
-from prctl.inverse_model import CommandTable
 from prctl.legacy import write_legacy_inputs
-from prctl.moveplan import plan_table
-from prctl.planner import Pose
+from prctl.plan.inverse_model import CommandTable
+from prctl.plan.moveplan import plan_table
+from prctl.plan.planner import Pose
 from prctl.runner import buffer as col
 from prctl.runner.abort import EXIT_ABORTED, EXIT_INTERRUPTED, AbortRequest
 from prctl.runner.buffer import SampleBuffer

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from prctl.config import RigConfig
-from prctl.planner import Pose
+from prctl.plan.planner import Pose
 from prctl.runner import buffer as col
 
 #: settle samples averaged for the final pose (0.1 s at 100 Hz)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from prctl.config import RigConfig
-from prctl.planner import Pose
+from prctl.plan.planner import Pose
 
 #: the A/D channels (in `Inputs` order) that carry the two potentiometers
 THETA_POT = 1

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from prctl.boards.base import Board
 from prctl.config import RigConfig
 from prctl.errors import MoveCancelledError, UnreachableError
-from prctl.planner import Pose
+from prctl.plan.planner import Pose
 from prctl.runner.abort import AbortRequest
 from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts, pot_in_range
 

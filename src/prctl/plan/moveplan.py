@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from prctl.config import RigConfig
 from prctl.errors import ConfigError
-from prctl.inverse_model import CommandTable, compute_table
-from prctl.planner import Pose, plan_move
+from prctl.plan.inverse_model import CommandTable, compute_table
+from prctl.plan.planner import Pose, plan_move
 
 
 def home_pose(rig: RigConfig) -> Pose:

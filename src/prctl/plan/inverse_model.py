@@ -13,8 +13,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from prctl.config import Motor, RigConfig
-from prctl.links import link_loads
-from prctl.planner import Trajectory
+from prctl.plan.links import link_loads
+from prctl.plan.planner import Trajectory
 
 FloatArray = NDArray[np.float64]
 
