@@ -55,7 +55,7 @@ def scenario(rig_name: str, ticks: int, spin_s: float, rt_priority: int | None) 
         )
         result = run_move(rig, board, clock, Target(0.1378 * INCH, 0.1378 * INCH), options)
     meta = result.meta
-    timing = meta["timing"]
+    figures: dict[str, object] = dict(meta["timing"])  # the percentiles' keys: by pattern
     keys = ["ticks", "overruns", "skipped_periods"] + [
         f"{k}_{s}_s"
         for k in ("lateness", "read", "compute", "write")
@@ -64,7 +64,7 @@ def scenario(rig_name: str, ticks: int, spin_s: float, rt_priority: int | None) 
     return {
         "status": result.status,
         "reason": result.reason,
-        **{key: timing[key] for key in keys},
+        **{key: figures[key] for key in keys},
         "sched_policy": meta["rt"]["sched_policy"],
         "sched_error": meta["rt"]["sched_error"],
         "mlockall": meta["rt"]["mlockall"],

@@ -18,7 +18,7 @@ import numpy as np
 from prctl.config import RigConfig, load_rig
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
-from prctl.tablefile import write_table_csv
+from prctl.records.tablefile import write_table_csv
 
 SETTLE_TICKS = 20
 #: ticks still busy when the next was due (overruns) in the synthetic record

@@ -6,17 +6,28 @@ print one line naming what is wrong and how to fix it.
 
 from __future__ import annotations
 
+# --- Exit codes: the one definition of what a `prctl` process returns ---------------
+#: the command did what was asked (a run: `completed`)
+EXIT_OK = 0
+#: a run ended `aborted` or `failed`, or a board or runtime error stopped the command
+EXIT_ABORTED = 1
+#: bad input (config, argument, unreachable target): nothing moved
+EXIT_BAD_INPUT = 2
+#: SIGINT or Ctrl-C (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
+# --- end of exit codes ----------------------------------------------------------------
+
 
 class PrctlError(Exception):
     """Root of every error prctl raises on purpose."""
 
-    exit_code: int = 1
+    exit_code: int = EXIT_ABORTED
 
 
 class ConfigError(PrctlError, ValueError):
     """A rig config, plant overlay or argument is wrong; nothing has moved."""
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
     def __init__(self, message: str, *, key: str | None = None, source: str | None = None) -> None:
         self.key = key
@@ -34,7 +45,7 @@ class ConfigError(PrctlError, ValueError):
 class UnreachableError(PrctlError, ValueError):
     """The requested move leaves the workspace or the travel limits; nothing has moved."""
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
     def __init__(self, message: str, *, sample: int | None = None) -> None:
         self.sample = sample
@@ -48,7 +59,7 @@ class BoardUrlError(ConfigError):
 class DriverMissingError(PrctlError, ImportError):
     """A board backend's vendor library is not installed."""
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
     def __init__(self, message: str, *, hint: str) -> None:
         self.hint = hint
@@ -66,7 +77,7 @@ class BoardError(PrctlError, RuntimeError):
 class BoardOpenError(BoardError):
     """The board cannot be opened or lacks what the rig needs; nothing has moved."""
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
 
 class BoardTimeoutError(BoardError, TimeoutError):
@@ -88,7 +99,7 @@ class ServiceUnavailableError(ServiceError):
     the cause and try again; 1 stays the code of a move that ran and did not complete.
     """
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
     def __init__(self, message: str, *, socket_path: str) -> None:
         self.socket_path = socket_path
@@ -112,4 +123,4 @@ class ServiceRefusedError(ServiceError):
 class MoveCancelledError(PrctlError):
     """The operator declined or stopped the move before anything moved."""
 
-    exit_code = 130
+    exit_code = EXIT_INTERRUPTED

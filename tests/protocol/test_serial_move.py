@@ -27,6 +27,7 @@ from prctl.boards import open_board
 from prctl.boards.serial_emulator import SerialEmulator
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
+from prctl.records.schema import ErrorMeta
 from prctl.runner import MoveOptions, RunResult, Target, run_move
 from tests.sim.runs import INCH, meta, run_cli, samples
 
@@ -37,9 +38,9 @@ LSB = 10.0 / 4096
 SLACK = "timeout=50ms"
 
 
-def assert_lands_as_on_sim(serial_error: dict[str, float], sim_error: dict[str, float]) -> None:
-    for unit in ("x", "y"):
-        assert serial_error[unit] == pytest.approx(sim_error[unit], abs=0.02), unit
+def assert_lands_as_on_sim(serial_error: ErrorMeta, sim_error: ErrorMeta) -> None:
+    assert serial_error["x"] == pytest.approx(sim_error["x"], abs=0.02), "x"
+    assert serial_error["y"] == pytest.approx(sim_error["y"], abs=0.02), "y"
 
 
 def move(url: str, tmp: Path, clock: VirtualClock) -> RunResult:

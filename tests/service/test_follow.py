@@ -7,12 +7,17 @@ from typing import Any
 
 import pytest
 
-from prctl.errors import ServiceError, ServiceRefusedError, ServiceUnavailableError
-from prctl.runner.abort import EXIT_INTERRUPTED, AbortRequest
+from prctl.errors import (
+    EXIT_INTERRUPTED,
+    ServiceError,
+    ServiceRefusedError,
+    ServiceUnavailableError,
+)
+from prctl.runner.abort import AbortRequest
 from prctl.runner.progress import Progress
 from prctl.service.client import rig_socket, unavailable
 from prctl.service.follow import follow_move
-from tests.service.test_records import write_run
+from tests.unit.test_records_listing import write_run
 
 RUN = "/runs/20260101-120000-fast"
 LAST = {"dir": RUN, "status": "completed", "exit_code": 0, "summary": ["completed"]}

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.legacy import AD_FILES, TABLE_FILES
-from prctl.runner.buffer import COLUMNS
+from prctl.records.buffer import COLUMNS
+from prctl.records.legacy import AD_FILES, TABLE_FILES
 from tests.sim.runs import INCH, PROTOTYPE_MOVE, meta, run_cli, samples
 
 TABLE_TICKS, SETTLE_TICKS = 361, 100

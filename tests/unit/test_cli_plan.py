@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from prctl.config import load_rig, shipped_dir
-from prctl.legacy import METRE_PER_INCH, TABLE_FILES
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
-from prctl.tablefile import read_table_csv
+from prctl.records.legacy import METRE_PER_INCH, TABLE_FILES
+from prctl.records.tablefile import read_table_csv
 from tests.unit.cli import one_error_line, prctl
 
 

@@ -119,7 +119,9 @@ def test_timing_marks_p99_and_overruns(record: RunRecord) -> None:
     assert f"{len(ticks)} seen, {record.meta['timing']['overruns']} reported" in str(
         overruns.get_label()
     )
-    p99_ms = record.meta["timing"]["lateness_p99_s"] * 1e3
+    p99_s = record.meta["timing"]["lateness_p99_s"]
+    assert p99_s is not None
+    p99_ms = p99_s * 1e3
     np.testing.assert_allclose(_xy(_line(over_time, "p99"))[1], [p99_ms, p99_ms])
     np.testing.assert_allclose(_xy(_line(histogram, "p99"))[0], [p99_ms, p99_ms])
     counts = sum(bar.get_height() for bar in histogram.patches if isinstance(bar, Rectangle))
@@ -176,6 +178,7 @@ def test_index_references_every_png_and_the_summary(record: RunRecord) -> None:
     for png in rendered.pngs:
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     meta = record.meta
+    assert meta["final"] is not None
     for value in (
         meta["status"],
         meta["reason"],

@@ -15,12 +15,11 @@ import pytest
 
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig
-from prctl.errors import MoveCancelledError, UnreachableError
-from prctl.legacy import AD_FILES, TABLE_FILES
+from prctl.errors import EXIT_INTERRUPTED, MoveCancelledError, UnreachableError
 from prctl.plan.moveplan import home_pose, plan_table
+from prctl.records.buffer import COLUMNS
+from prctl.records.legacy import AD_FILES, TABLE_FILES
 from prctl.runner import AbortRequest, MoveOptions, PlannedMove, Progress, Target, run_move
-from prctl.runner.abort import EXIT_INTERRUPTED
-from prctl.runner.buffer import COLUMNS
 from prctl.runner.move import RunResult
 from tests.unit.fakeboard import FakeBoard, Faults, Joints
 
@@ -113,7 +112,7 @@ def test_a_tracked_move_completes_on_target_with_the_whole_record(
     # the scripted joints end on the plan, so the picture lands on the camera
     assert meta["error_pu"]["x"] == pytest.approx(0.0, abs=1e-6)
     assert meta["error_pu"]["y"] == pytest.approx(0.0, abs=1e-6)
-    assert meta["final"]["samples"] == 10
+    assert meta["final"] is not None and meta["final"]["samples"] == 10
     assert meta["reached"]["theta"] == pytest.approx(1.0)
     timing = meta["timing"]
     table_ticks, settle_ticks = 361, 100
@@ -121,9 +120,10 @@ def test_a_tracked_move_completes_on_target_with_the_whole_record(
     assert timing["ticks"] == table_ticks + settle_ticks
     assert timing["period_s"] == 0.01 and timing["clock"] == "VirtualClock"
     assert (timing["overruns"], timing["skipped_periods"]) == (0, 0)
+    figures: dict[str, object] = dict(timing)  # the percentiles' keys are made by pattern
     for key in ("lateness", "read", "compute", "write"):
         for stat in ("p50", "p99", "max"):
-            assert timing[f"{key}_{stat}_s"] == 0.0  # virtual time does not pass inside a tick
+            assert figures[f"{key}_{stat}_s"] == 0.0  # virtual time does not pass inside a tick
     assert meta["rt"]["gc_frozen"] is True
     # every tick is on disk, in the contract's columns
     s = samples(run_dir)

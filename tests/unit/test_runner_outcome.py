@@ -9,7 +9,7 @@ import pytest
 
 from prctl.config import RigConfig, load_rig
 from prctl.plan.planner import Pose
-from prctl.runner import buffer as col
+from prctl.records import buffer as col
 from prctl.runner.outcome import final_pose, picture_error, reached
 
 

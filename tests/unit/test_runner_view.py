@@ -1,90 +1,12 @@
-"""The operator's view: log lines while running and the closing summary."""
+"""The operator's view: log lines while running."""
 
 from __future__ import annotations
 
 import io
 import time
-from typing import Any
 
 from prctl.runner.progress import Progress
-from prctl.runner.view import LiveView, progress_line, summary_lines
-
-
-def meta(**changes: Any) -> dict[str, Any]:
-    base: dict[str, Any] = {
-        "status": "completed",
-        "reason": "",
-        "mode": "feedforward",
-        "final": {"theta_rad": -0.0777, "xoa_m": 0.0851, "samples": 10},
-        "error_pu": {"x": 0.0123, "y": None},
-        "reached": {"theta": 0.98, "xoa": 1.01},
-        "timing": {
-            "period_s": 0.01,
-            "ticks": 461,
-            "table_ticks": 361,
-            "settle_ticks": 100,
-            "lateness_p50_s": 2e-5,
-            "lateness_p99_s": 1.5e-4,
-            "lateness_max_s": 9e-4,
-            "overruns": 0,
-            "skipped_periods": 0,
-            "read_p99_s": 1e-5,
-            "compute_p99_s": 2e-5,
-            "write_p99_s": 3e-5,
-        },
-        "clipped_samples": {"theta": 0, "xoa": 2, "total": 2},
-        "outputs_zeroed": True,
-        "problems": [],
-    }
-    return base | changes
-
-
-def test_summary_of_a_completed_move() -> None:
-    text = "\n".join(summary_lines(meta()))
-    assert text.startswith("completed\n")
-    assert "final pose: theta -0.07770 rad, xoa 0.08510 m (mean of the last 10 samples)" in text
-    assert "error per unit: x +1.23 %, y n/a (target 0)" in text
-    assert "lateness p50 0.020 ms, p99 0.150 ms, max 0.900 ms; 0 overruns" in text
-    assert "2 D/A samples clipped" in text
-    assert "outputs zeroed: yes" in text
-    assert "warning" not in text
-    assert "real-time" not in text  # none was asked for
-
-
-def test_summary_says_what_real_time_settings_were_refused() -> None:
-    rt = {"requested_priority": 50, "sched_policy": "SCHED_OTHER", "sched_priority": 0}
-    rt |= {"sched_error": "EPERM: Operation not permitted", "mlockall": False}
-    rt |= {"mlockall_error": "ENOMEM: Cannot allocate memory"}
-    text = "\n".join(summary_lines(meta(rt=rt)))
-    assert (
-        "real-time: SCHED_OTHER 0 (SCHED_FIFO refused: EPERM: Operation not permitted), "
-        "no mlockall (ENOMEM: Cannot allocate memory)"
-    ) in text
-
-
-def test_summary_names_the_reason_a_stuck_axis_and_live_outputs() -> None:
-    lines = summary_lines(
-        meta(
-            status="failed",
-            reason="board error: injected",
-            reached={"theta": 0.03, "xoa": 1.0},
-            outputs_zeroed=False,
-            problems=["the outputs could not be zeroed: gone"],
-            final=None,
-        )
-    )
-    text = "\n".join(lines)
-    assert lines[0] == "failed: board error: injected"
-    assert "covered only" not in text  # an interrupted move is not a stuck axis
-    assert "outputs zeroed: NO" in text
-    assert "problem: the outputs could not be zeroed: gone" in text
-    assert "final pose" not in text
-
-
-def test_a_completed_move_with_a_stuck_axis_says_so() -> None:
-    text = "\n".join(summary_lines(meta(reached={"theta": 0.03, "xoa": 1.0})))
-    assert "warning: theta covered only 3 % of its planned travel" in text
-    assert "xoa covered" not in text
+from prctl.runner.view import LiveView, progress_line
 
 
 def test_plain_view_logs_the_latest_progress_about_once_a_second() -> None:

@@ -9,10 +9,10 @@ import pytest
 
 from prctl.config import RigConfig, load_rig
 from prctl.errors import ConfigError
-from prctl.legacy import METRE_PER_INCH
 from prctl.plan.inverse_model import CommandTable, compute_table
 from prctl.plan.moveplan import home_pose, plan_table
 from prctl.plan.planner import Pose
+from prctl.records.legacy import METRE_PER_INCH
 from tests.unit.thesis import MODEL, PROTOTYPE, ThesisRig, thesis_table
 
 IN = METRE_PER_INCH

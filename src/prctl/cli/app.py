@@ -42,15 +42,13 @@ app.command("move")(move)
 app.command("status")(status)
 app.command("abort")(abort)
 
-EXIT_INTERRUPTED = 130
-
 
 def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) -> None:
     print(f"warning: {message}", file=sys.stderr)
 
 
 def main() -> None:
-    from prctl.errors import PrctlError
+    from prctl.errors import EXIT_INTERRUPTED, PrctlError
 
     warnings.showwarning = _one_line_warning
     try:

@@ -36,7 +36,7 @@ def plan(
     """Plan a move and compute its command table; writes DIR/table.csv and DIR/legacy/."""
     from prctl.plan.moveplan import home_pose, plan_table
     from prctl.plan.planner import Pose
-    from prctl.tablefile import save_table
+    from prctl.records.tablefile import save_table
 
     config = options.rig(rig)
     home = home_pose(config)

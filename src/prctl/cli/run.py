@@ -10,12 +10,11 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from prctl.cli import options
+from prctl.records.schema import MODES
 
 if TYPE_CHECKING:
     from prctl.boards.base import Board
     from prctl.runner import PlannedMove
-
-MODES = ("feedforward", "pid")
 
 
 def run(
@@ -55,14 +54,15 @@ def run(
     from prctl.boards.registry import open_board, parse_board_url
     from prctl.clock import MonotonicClock, VirtualClock
     from prctl.errors import ConfigError
+    from prctl.records.summary import summary_lines
     from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
-    from prctl.runner.view import LiveView, summary_lines
+    from prctl.runner.view import LiveView
 
     config = options.rig(rig)
     target = Target(options.length(x, "--x"), options.length(y, "--y"))
     duration = None if move_time is None else options.duration(move_time, "--move-time")
     if mode not in MODES:
-        raise ConfigError(f"unknown mode {mode!r}; choose feedforward or pid", key="--mode")
+        raise ConfigError(f"unknown mode {mode!r}; choose {' or '.join(MODES)}", key="--mode")
     options.rt_priority(rt_priority)
     url = parse_board_url(board or config.board)
     if virtual_time and url.scheme != "sim":

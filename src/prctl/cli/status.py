@@ -51,8 +51,8 @@ def status_lines(reply: dict[str, Any]) -> list[str]:
         if progress is None or progress["stage"] in ("start", "planned"):
             lines.append("measuring the start pose and planning")
         else:
+            from prctl.runner.progress import progress_from_fields
             from prctl.runner.view import progress_line
-            from prctl.service.records import progress_from_fields
 
             lines.append(progress_line(progress_from_fields(progress)))
     last = reply.get("last")

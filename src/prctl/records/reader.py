@@ -18,36 +18,12 @@ from numpy.typing import NDArray
 
 from prctl.config import RigConfig, load_rig, validate_rig
 from prctl.errors import ConfigError
-from prctl.tablefile import read_table_csv
+from prctl.records.schema import SAMPLE_COLUMNS, Meta, lookup, meta_from_json
+from prctl.records.tablefile import read_table_csv
 
 FloatArray = NDArray[np.float64]
 
-#: the samples.csv columns SPEC.md §9 promises, in order (the runner writes more after them)
-SAMPLE_COLUMNS = (
-    "t_s",
-    "lateness_s",
-    "ai0_v",
-    "ai1_v",
-    "ai2_v",
-    "ai3_v",
-    "ao0_v",
-    "ao1_v",
-    "theta_rad",
-    "xoa_m",
-)
 TABLE_COLUMNS = ("t_s", "theta_rad", "xoa_m", "ao0_v", "ao1_v")
-#: the meta.json keys the figures cannot do without (dotted: nested objects)
-META_KEYS = (
-    "status",
-    "rig",
-    "target.x_m",
-    "target.y_m",
-    "start.theta_rad",
-    "start.xoa_m",
-    "timing.period_s",
-)
-#: where the runner keeps the rig's TOML as it was read (`RigConfig.raw`)
-CONFIG_KEY = "config"
 
 
 @dataclass(frozen=True)
@@ -55,7 +31,7 @@ class RunRecord:
     """One run as it was saved: meta.json, samples.csv and table.csv by column."""
 
     path: Path
-    meta: dict[str, Any]
+    meta: Meta
     #: numeric samples.csv columns
     samples: dict[str, FloatArray]
     #: samples.csv columns that hold text (e.g. the phase of each tick)
@@ -67,20 +43,11 @@ class RunRecord:
         return lookup(self.meta, dotted)
 
 
-def lookup(meta: Mapping[str, Any], dotted: str) -> Any:
-    node: Any = meta
-    for part in dotted.split("."):
-        if not isinstance(node, Mapping) or part not in node:
-            return None
-        node = node[part]
-    return node
-
-
 def _not_a_run(run_dir: Path, what: str) -> ConfigError:
     return ConfigError(f"not a run directory: {what}", source=str(run_dir))
 
 
-def _read_meta(run_dir: Path) -> dict[str, Any]:
+def _read_meta(run_dir: Path) -> Meta:
     path = run_dir / "meta.json"
     if not path.is_file():
         raise _not_a_run(run_dir, "no meta.json")
@@ -88,12 +55,10 @@ def _read_meta(run_dir: Path) -> dict[str, Any]:
         meta = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise _not_a_run(run_dir, f"meta.json is not readable JSON ({exc})") from None
-    if not isinstance(meta, dict):
-        raise _not_a_run(run_dir, "meta.json is not a JSON object")
-    missing = [key for key in META_KEYS if lookup(meta, key) is None]
-    if missing:
-        raise _not_a_run(run_dir, f"meta.json lacks {', '.join(missing)}")
-    return meta
+    try:
+        return meta_from_json(meta)
+    except ValueError as exc:
+        raise _not_a_run(run_dir, str(exc)) from None
 
 
 def _column(values: list[str]) -> FloatArray | NDArray[np.str_]:
@@ -158,7 +123,7 @@ def load_run(run_dir: Path | str) -> RunRecord:
 
 def record_rig(record: RunRecord) -> RigConfig:
     """The rig the run used: its config snapshot in meta.json, else the rig by name."""
-    snapshot = record.meta.get(CONFIG_KEY)
+    snapshot = record.meta.get("config")
     if isinstance(snapshot, Mapping):
-        return validate_rig(snapshot, f"{record.path / 'meta.json'}: {CONFIG_KEY}")
+        return validate_rig(snapshot, f"{record.path / 'meta.json'}: config")
     return load_rig(str(record.meta["rig"]))

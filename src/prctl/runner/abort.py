@@ -13,8 +13,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from types import FrameType
 
-EXIT_ABORTED = 1
-EXIT_INTERRUPTED = 130
+from prctl.errors import EXIT_ABORTED, EXIT_INTERRUPTED
 
 
 class AbortRequest:

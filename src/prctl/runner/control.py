@@ -10,16 +10,11 @@ move's exit path zeroes the outputs after the settle.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
 
 from prctl.config import RigConfig
 from prctl.plan.inverse_model import CommandTable
+from prctl.records.schema import MOVE, SETTLE, Mode
 from prctl.runner.pid import Pid
-
-Mode = Literal["feedforward", "pid"]
-MODES: tuple[Mode, ...] = ("feedforward", "pid")
-MOVE, SETTLE = 0, 1
-PHASES = ("move", "settle")
 
 
 @dataclass(frozen=True)

@@ -21,27 +21,37 @@ from numpy.typing import NDArray
 from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
-from prctl.errors import BoardError, MoveCancelledError, SafetyError
-from prctl.legacy import write_legacy_inputs
+from prctl.errors import EXIT_INTERRUPTED, BoardError, MoveCancelledError, SafetyError
 from prctl.plan.inverse_model import CommandTable
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
-from prctl.runner import buffer as col
-from prctl.runner.abort import EXIT_ABORTED, EXIT_INTERRUPTED, AbortRequest
-from prctl.runner.buffer import SampleBuffer
-from prctl.runner.control import MOVE, Mode, control_law
+from prctl.records import buffer as col
+from prctl.records.buffer import SampleBuffer
+from prctl.records.legacy import write_legacy_inputs
+from prctl.records.meta import final_meta, initial_meta
+from prctl.records.schema import (
+    MOVE,
+    ErrorMeta,
+    FinalMeta,
+    Meta,
+    Mode,
+    ReachedMeta,
+    RunStatus,
+    meta_to_json,
+)
+from prctl.records.tablefile import save_table
+from prctl.records.writer import SampleWriter, create_run_dir, json_ready, write_json_atomic
+from prctl.runner.abort import AbortRequest
+from prctl.runner.control import control_law
 from prctl.runner.loop import FixedRateLoop
-from prctl.runner.meta import Meta, final_meta, initial_meta
 from prctl.runner.outcome import final_pose, picture_error, reached
 from prctl.runner.progress import Progress, ProgressCallback
-from prctl.runner.recorder import SampleWriter, create_run_dir, json_ready, write_json_atomic
 from prctl.runner.rt import RtReport, realtime
 from prctl.runner.safety import SafetyMonitor
 from prctl.runner.sensors import ai_lsb
 from prctl.runner.start import StartPose, measure_start
 from prctl.runner.stats import timing_figures
 from prctl.runner.tick import MoveTick
-from prctl.tablefile import save_table
 
 #: attempts at the final 0 V write before the record says the outputs may be live
 ZERO_ATTEMPTS = 3
@@ -81,7 +91,7 @@ class MoveOptions:
 
 @dataclass(frozen=True)
 class RunResult:
-    status: str
+    status: RunStatus
     reason: str
     exit_code: int
     run_dir: Path
@@ -123,14 +133,19 @@ def _ignore(_progress: Progress) -> None:
 
 @dataclass
 class _Outcome:
-    status: str = "completed"
+    status: RunStatus = RunStatus.COMPLETED
     reason: str = ""
-    exit_code: int = 0
+    #: an abort request's or an interrupt's own code, which outranks the status's
+    override: int | None = None
     pending: BaseException | None = None
     problems: list[str] = field(default_factory=list)
 
-    def stop(self, status: str, reason: str, exit_code: int = EXIT_ABORTED) -> None:
-        self.status, self.reason, self.exit_code = status, reason, exit_code
+    def stop(self, status: RunStatus, reason: str, exit_code: int | None = None) -> None:
+        self.status, self.reason, self.override = status, reason, exit_code
+
+    @property
+    def exit_code(self) -> int:
+        return self.status.exit_code if self.override is None else self.override
 
 
 def _play(
@@ -155,12 +170,12 @@ def _play(
         board_url=options.board_url,
         clock=clock,
         target=(target.x_m, target.y_m),
-        start=planned.start,
+        start=planned.start.as_meta(),
         table=table,
         mode=options.mode,
         settle_ticks=settle_ticks,
     )
-    write_json_atomic(run_dir / "meta.json", meta)
+    write_json_atomic(run_dir / "meta.json", meta_to_json(meta))
     writer = SampleWriter(run_dir / "samples.csv", samples).start()
     loop = FixedRateLoop(clock, rig.control.period, rig.control.max_overruns_in_row)
     tick = MoveTick(
@@ -183,15 +198,15 @@ def _play(
         writer.close()
     if zero_error is not None:
         outcome.problems.append(f"the outputs could not be zeroed: {zero_error}")
-        if outcome.status == "completed":
-            outcome.stop("failed", f"the outputs could not be zeroed: {zero_error}")
+        if outcome.status is RunStatus.COMPLETED:
+            outcome.stop(RunStatus.FAILED, f"the outputs could not be zeroed: {zero_error}")
     if writer.error is not None:
         outcome.problems.append(writer.error)
-    done = json_ready(
+    done: Meta = json_ready(
         _finish(rig, planned, meta, samples, loop, tick, rt, outcome, zero_error is None)
     )
     write_legacy_inputs(run_dir / "legacy", _played_inputs(samples))
-    write_json_atomic(run_dir / "meta.json", done)
+    write_json_atomic(run_dir / "meta.json", meta_to_json(done))
     notify(Progress("done", run_dir=str(run_dir), status=outcome.status))
     if outcome.pending is not None:
         raise outcome.pending
@@ -204,17 +219,17 @@ def _run_loop(
     """Run the loop and turn every way it can end into the outcome (never raises)."""
     try:
         if not loop.run(ticks, tick, abort.is_set):
-            outcome.stop("aborted", abort.reason or "abort requested", abort.exit_code)
+            outcome.stop(RunStatus.ABORTED, abort.reason or "abort requested", abort.exit_code)
     except SafetyError as exc:
-        outcome.stop("aborted", str(exc))
+        outcome.stop(RunStatus.ABORTED, str(exc))
     except BoardError as exc:
-        outcome.stop("failed", f"board error: {exc}")
+        outcome.stop(RunStatus.FAILED, f"board error: {exc}")
     except Exception as exc:
-        outcome.stop("failed", f"{type(exc).__name__}: {exc}")
+        outcome.stop(RunStatus.FAILED, f"{type(exc).__name__}: {exc}")
         outcome.pending = exc
     except BaseException as exc:
         # KeyboardInterrupt when no signal handler turned SIGINT into an abort request.
-        outcome.stop("aborted", f"interrupted ({type(exc).__name__})", EXIT_INTERRUPTED)
+        outcome.stop(RunStatus.ABORTED, f"interrupted ({type(exc).__name__})", EXIT_INTERRUPTED)
         outcome.pending = exc
 
 
@@ -255,12 +270,13 @@ def _finish(
     target = planned.target
     tr = planned.table.trajectory
     start = planned.start.pose
-    final = error = None
-    progress: dict[str, float | None] = {"theta": None, "xoa": None}
+    final: FinalMeta | None = None
+    error: ErrorMeta | None = None
+    progress: ReachedMeta = {"theta": None, "xoa": None}
     if measured is not None:
         pose, used = measured
-        final = (pose.theta, pose.xoa, used)
-        error = picture_error(rig, target.x_m, target.y_m, pose)
+        final = {"theta_rad": pose.theta, "xoa_m": pose.xoa, "samples": used}
+        error = picture_error(rig, target.x_m, target.y_m, pose).as_meta()
         progress = _reached(rig, start, Pose(float(tr.theta[-1]), float(tr.xoa[-1])), pose)
     timing = {
         "ticks": samples.count,
@@ -283,7 +299,7 @@ def _finish(
     )
 
 
-def _reached(rig: RigConfig, start: Pose, planned: Pose, final: Pose) -> dict[str, float | None]:
+def _reached(rig: RigConfig, start: Pose, planned: Pose, final: Pose) -> ReachedMeta:
     """Per axis, the fraction of the planned travel covered (a stuck axis shows here)."""
     lsb = ai_lsb(rig)
     return {

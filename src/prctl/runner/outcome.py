@@ -10,7 +10,8 @@ from numpy.typing import NDArray
 
 from prctl.config import RigConfig
 from prctl.plan.planner import Pose
-from prctl.runner import buffer as col
+from prctl.records import buffer as col
+from prctl.records.schema import ErrorMeta
 
 #: settle samples averaged for the final pose (0.1 s at 100 Hz)
 FINAL_SAMPLES = 10
@@ -22,6 +23,9 @@ class PictureError:
 
     x: float | None
     y: float | None
+
+    def as_meta(self) -> ErrorMeta:
+        return {"x": self.x, "y": self.y}
 
 
 def picture_error(rig: RigConfig, x: float, y: float, final: Pose) -> PictureError:

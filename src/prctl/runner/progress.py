@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from prctl.records.writer import json_ready
 
 NAN = float("nan")
 
@@ -34,3 +37,19 @@ class Progress:
 
 #: called from the loop's thread: it must only store the snapshot (or similar)
 ProgressCallback = Callable[[Progress], None]
+
+
+def progress_fields(progress: Progress) -> dict[str, Any]:
+    fields: dict[str, Any] = json_ready(asdict(progress))
+    return fields
+
+
+def progress_from_fields(fields: dict[str, Any]) -> Progress:
+    """The inverse of `progress_fields` (null back to NaN); unknown keys are ignored."""
+    known: dict[str, Any] = {}
+    for name, spec in Progress.__dataclass_fields__.items():
+        if name in fields:
+            value = fields[name]
+            is_float = isinstance(spec.default, float)
+            known[name] = float("nan") if value is None and is_float else value
+    return Progress(**known)

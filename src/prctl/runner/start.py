@@ -8,6 +8,7 @@ from prctl.boards.base import Board
 from prctl.config import RigConfig
 from prctl.errors import MoveCancelledError, UnreachableError
 from prctl.plan.planner import Pose
+from prctl.records.schema import StartMeta
 from prctl.runner.abort import AbortRequest
 from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts, pot_in_range
 
@@ -18,6 +19,15 @@ class StartPose:
     theta_volts: float
     xoa_volts: float
     samples: int
+
+    def as_meta(self) -> StartMeta:
+        return {
+            "theta_rad": self.pose.theta,
+            "xoa_m": self.pose.xoa,
+            "theta_pot_v": self.theta_volts,
+            "xoa_pot_v": self.xoa_volts,
+            "samples": self.samples,
+        }
 
 
 def measure_start(rig: RigConfig, board: Board, abort: AbortRequest) -> StartPose:

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.runner import buffer as col
+from prctl.records import buffer as col
 
 FIGURES = (
     ("lateness", col.LATENESS),

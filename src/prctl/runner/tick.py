@@ -5,9 +5,10 @@ from __future__ import annotations
 from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
-from prctl.runner import buffer as col
-from prctl.runner.buffer import SampleBuffer
-from prctl.runner.control import PHASES, ControlLaw
+from prctl.records import buffer as col
+from prctl.records.buffer import SampleBuffer
+from prctl.records.schema import PHASES
+from prctl.runner.control import ControlLaw
 from prctl.runner.loop import FixedRateLoop
 from prctl.runner.progress import Progress, ProgressCallback
 from prctl.runner.safety import SafetyMonitor

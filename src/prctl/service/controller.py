@@ -31,11 +31,12 @@ from prctl.boards.base import Board, Inputs
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import BoardError, ConfigError, MoveCancelledError, UnreachableError
+from prctl.records.listing import outcome, read_meta
+from prctl.records.schema import Mode
 from prctl.runner import AbortRequest, MoveOptions, Progress, RunResult, Target, run_move
-from prctl.runner.control import Mode
+from prctl.runner.progress import progress_fields
 from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts
 from prctl.service.protocol import RequestError
-from prctl.service.records import outcome, progress_fields, read_meta
 from prctl.service.systemd import Notifier
 from prctl.service.watchdog import Pinger, WatchedBoard
 
@@ -319,7 +320,7 @@ class Controller:
     def _finished(self, job: Job, run_dir: Path, result: RunResult | None) -> None:
         meta = result.meta if result is not None else read_meta(run_dir)
         if meta is not None:
-            exit_code = result.exit_code if result is not None else 1
+            exit_code = result.exit_code if result is not None else meta["status"].exit_code
             done = outcome(run_dir, meta, exit_code)
             with self._wake:
                 self._last = done

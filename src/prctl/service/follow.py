@@ -9,9 +9,9 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from prctl.errors import ServiceError, ServiceRefusedError, ServiceUnavailableError
+from prctl.records.listing import outcome_from_record
 from prctl.runner.abort import AbortRequest
-from prctl.runner.progress import Progress
-from prctl.service.records import outcome_from_record, progress_from_fields
+from prctl.runner.progress import Progress, progress_from_fields
 
 POLL_S = 0.25
 
@@ -29,7 +29,7 @@ def follow_move(
     abort: AbortRequest | None = None,
     poll_s: float = POLL_S,
 ) -> dict[str, Any]:
-    """The move's outcome (`prctl.service.records.outcome`) once it has ended.
+    """The move's outcome (`prctl.records.listing.outcome`) once it has ended.
 
     When `abort` is set (by a signal handler) the service is asked, once, to abort the
     move; following goes on until the move has zeroed its outputs and saved its record.

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from prctl.errors import ConfigError
+from prctl.records.listing import recent_runs
 from prctl.runner import Target
 from prctl.service.controller import Controller
 from prctl.service.protocol import (
@@ -17,7 +18,6 @@ from prctl.service.protocol import (
     ZeroRequest,
     ok,
 )
-from prctl.service.records import recent_runs
 from prctl.units import cli_quantity
 
 #: longest move a request may ask for: the sample buffer is sized by it before the move

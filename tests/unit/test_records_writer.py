@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.runner import buffer as col
-from prctl.runner.buffer import COLUMNS, SampleBuffer
-from prctl.runner.recorder import SampleWriter, create_run_dir, write_json_atomic
+from prctl.records import buffer as col
+from prctl.records.buffer import COLUMNS, SampleBuffer
+from prctl.records.writer import SampleWriter, create_run_dir, write_json_atomic
 
 WHEN = datetime(2026, 3, 4, 5, 6, 7)
 

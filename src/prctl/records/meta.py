@@ -1,4 +1,8 @@
-"""The contents of `meta.json` (SPEC.md §8, §9): SI values, unit-suffixed names, nested keys."""
+"""Building `meta.json` (SPEC.md §8, §9): SI values, unit-suffixed names, nested keys.
+
+The runner hands over plain values (the start pose and the picture error already in
+their `records.schema` shape), so the record's floor needs nothing from the runner's.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +10,7 @@ import platform
 import sys
 from dataclasses import asdict
 from datetime import datetime
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -15,12 +19,18 @@ from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.plan.inverse_model import CommandTable
-from prctl.runner.buffer import COLUMNS
-from prctl.runner.control import PHASES, Mode
-from prctl.runner.outcome import PictureError
-from prctl.runner.start import StartPose
-
-Meta = dict[str, Any]
+from prctl.records.buffer import COLUMNS
+from prctl.records.schema import (
+    PHASES,
+    ErrorMeta,
+    FinalMeta,
+    Meta,
+    Mode,
+    ReachedMeta,
+    RunStatus,
+    StartMeta,
+    TimingMeta,
+)
 
 
 def now_iso() -> str:
@@ -43,7 +53,7 @@ def initial_meta(
     board_url: str,
     clock: Clock,
     target: tuple[float, float],
-    start: StartPose,
+    start: StartMeta,
     table: CommandTable,
     mode: Mode,
     settle_ticks: int,
@@ -51,7 +61,7 @@ def initial_meta(
     """Everything known before the loop starts; `status` is `running`."""
     tr = table.trajectory
     meta: Meta = {
-        "status": "running",
+        "status": RunStatus.RUNNING,
         "reason": "",
         "mode": mode,
         "rig": rig.name,
@@ -60,13 +70,7 @@ def initial_meta(
         "board_info": asdict(board.info),
         "config": rig.raw,
         "target": {"x_m": target[0], "y_m": target[1]},
-        "start": {
-            "theta_rad": start.pose.theta,
-            "xoa_m": start.pose.xoa,
-            "theta_pot_v": start.theta_volts,
-            "xoa_pot_v": start.xoa_volts,
-            "samples": start.samples,
-        },
+        "start": start,
         "planned": {
             "theta_rad": float(tr.theta[-1]),
             "xoa_m": float(tr.xoa[-1]),
@@ -101,28 +105,31 @@ def initial_meta(
 def final_meta(
     meta: Meta,
     *,
-    status: str,
+    status: RunStatus,
     reason: str,
-    final: tuple[float, float, int] | None,
-    reached: dict[str, float | None],
-    error: PictureError | None,
+    final: FinalMeta | None,
+    reached: ReachedMeta,
+    error: ErrorMeta | None,
     timing: dict[str, Any],
     clipped: tuple[int, int],
     rt: dict[str, Any],
     outputs_zeroed: bool,
     problems: list[str],
 ) -> Meta:
-    """The record at the end: `meta` with the outcome filled in (a new dict)."""
-    done = dict(meta)
+    """The record at the end: `meta` with the outcome filled in (a new dict).
+
+    `timing` adds the loop's counts and `runner.stats`'s figures (`TimingMeta`'s
+    end-of-run keys, named there by pattern).
+    """
+    done = meta.copy()
     done["status"] = status
     done["reason"] = reason
     if final is not None:
-        theta, xoa, samples = final
-        done["final"] = {"theta_rad": theta, "xoa_m": xoa, "samples": samples}
+        done["final"] = final
     done["reached"] = reached
     if error is not None:
-        done["error_pu"] = {"x": error.x, "y": error.y}
-    done["timing"] = meta["timing"] | timing
+        done["error_pu"] = error
+    done["timing"] = cast(TimingMeta, meta["timing"] | timing)
     done["clipped_samples"] = {"theta": clipped[0], "xoa": clipped[1], "total": sum(clipped)}
     done["rt"] = rt
     done["outputs_zeroed"] = outputs_zeroed

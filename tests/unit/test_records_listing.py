@@ -1,18 +1,13 @@
-"""Runs as the API reports them: short records, outcomes, progress through strict JSON."""
+"""Runs as the API reports them: short records and outcomes read from meta.json."""
 
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
-from prctl.runner.progress import Progress
-from prctl.service.protocol import ok
-from prctl.service.records import (
+from prctl.records.listing import (
     outcome_from_record,
-    progress_fields,
-    progress_from_fields,
     recent_runs,
 )
 
@@ -35,15 +30,6 @@ def write_run(runs: Path, name: str, rig: str, status: str = "completed") -> Pat
     }
     (run_dir / "meta.json").write_text(json.dumps(meta))
     return run_dir
-
-
-def test_progress_survives_strict_json() -> None:
-    start = Progress("start")  # joints and outputs still NaN
-    line = ok(progress=progress_fields(start))  # allow_nan=False: would raise on NaN
-    back = progress_from_fields(json.loads(line)["progress"])
-    assert back.stage == "start" and math.isnan(back.theta_rad) and math.isnan(back.ao1_v)
-    moving = Progress("move", 5, 10, 0.05, 0.1, 0.08, 0.1, 0.08, 1.5, -0.5, 1e-5, 0, run_dir="/r")
-    assert progress_from_fields(progress_fields(moving) | {"later": 1}) == moving
 
 
 def test_recent_runs_are_this_rigs_newest_first(tmp_path: Path) -> None:

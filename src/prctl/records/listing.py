@@ -1,4 +1,4 @@
-"""Moves and runs as the API reports them: JSON-ready dicts built from `meta.json`.
+"""Runs as the service's API reports them: JSON-ready dicts built from `meta.json`.
 
 A run's record is its directory; `run_record` is the short form the `runs` request
 lists, `outcome` adds what a client needs to end like `prctl run` (exit code, zeroed
@@ -9,38 +9,19 @@ JSON).
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from prctl.runner.abort import EXIT_ABORTED
-from prctl.runner.meta import Meta
-from prctl.runner.progress import Progress
-from prctl.runner.recorder import json_ready
-from prctl.runner.view import summary_lines
-
-
-def progress_fields(progress: Progress) -> dict[str, Any]:
-    fields: dict[str, Any] = json_ready(asdict(progress))
-    return fields
-
-
-def progress_from_fields(fields: dict[str, Any]) -> Progress:
-    """The inverse of `progress_fields` (null back to NaN); unknown keys are ignored."""
-    known: dict[str, Any] = {}
-    for name, spec in Progress.__dataclass_fields__.items():
-        if name in fields:
-            value = fields[name]
-            is_float = isinstance(spec.default, float)
-            known[name] = float("nan") if value is None and is_float else value
-    return Progress(**known)
+from prctl.records.schema import LISTED_KEYS, Meta, RunStatus, meta_from_json
+from prctl.records.summary import summary_lines
+from prctl.records.writer import json_ready
 
 
 def run_record(run_dir: Path, meta: Meta) -> dict[str, Any]:
     record: dict[str, Any] = json_ready(
         {
             "dir": str(run_dir),
-            "status": meta.get("status"),
+            "status": meta["status"].value,
             "reason": meta.get("reason"),
             "mode": meta.get("mode"),
             "target": meta.get("target"),
@@ -63,18 +44,17 @@ def outcome(run_dir: Path, meta: Meta, exit_code: int) -> dict[str, Any]:
 def read_meta(run_dir: Path) -> Meta | None:
     """A run's `meta.json`, or None when it cannot be read (not a run, or half made)."""
     try:
-        meta = json.loads((run_dir / "meta.json").read_text())
+        return meta_from_json(json.loads((run_dir / "meta.json").read_text()), LISTED_KEYS)
     except (OSError, ValueError):
         return None
-    return meta if isinstance(meta, dict) else None
 
 
 def outcome_from_record(run_dir: Path) -> dict[str, Any] | None:
     """The outcome read back from disk (for a client that lost the service mid-move)."""
     meta = read_meta(run_dir)
-    if meta is None or meta.get("status") == "running":
+    if meta is None or meta["status"] is RunStatus.RUNNING:
         return None
-    return outcome(run_dir, meta, 0 if meta.get("status") == "completed" else EXIT_ABORTED)
+    return outcome(run_dir, meta, meta["status"].exit_code)
 
 
 def recent_runs(runs_dir: Path, rig: str, limit: int) -> list[dict[str, Any]]:
@@ -86,7 +66,7 @@ def recent_runs(runs_dir: Path, rig: str, limit: int) -> list[dict[str, Any]]:
     records = []
     for run_dir in dirs:
         meta = read_meta(run_dir)
-        if meta is None or meta.get("rig") != rig:
+        if meta is None or meta["rig"] != rig:
             continue
         records.append(run_record(run_dir, meta))
         if len(records) == limit:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.records.reader import SAMPLE_COLUMNS
+from prctl.records.schema import SAMPLE_COLUMNS
 
 #: samples.csv columns: SPEC.md §9's ten first, then the loop's own
 COLUMNS = (

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.legacy import write_legacy_table
 from prctl.plan.inverse_model import CommandTable
+from prctl.records.legacy import write_legacy_table
 
 COLUMNS = (
     "k",

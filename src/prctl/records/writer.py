@@ -17,8 +17,8 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from prctl.runner.buffer import COLUMNS, PHASE, K, SampleBuffer
-from prctl.runner.control import PHASES
+from prctl.records.buffer import COLUMNS, PHASE, K, SampleBuffer
+from prctl.records.schema import PHASES
 
 WRITE_INTERVAL_S = 0.5
 

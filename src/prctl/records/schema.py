@@ -1,0 +1,209 @@
+"""The shape of a run record in one place: the sample columns, the phases, the status, the meta.
+
+`meta.json` is typed here (TypedDicts, so the JSON on disk is the dict itself), and the
+writer and every reader go through these types: renaming a key is a change in this
+module that mypy then walks through each place that reads it. `meta_from_json` is the
+one gate from untrusted JSON to `Meta`; it refuses a document lacking what the figures
+and summaries cannot do without.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from typing import Any, Literal, NotRequired, TypedDict, cast
+
+from prctl.errors import EXIT_ABORTED, EXIT_OK
+
+Mode = Literal["feedforward", "pid"]
+MODES: tuple[Mode, ...] = ("feedforward", "pid")
+
+#: a tick's phase, stored in the sample buffer as its index here
+MOVE, SETTLE = 0, 1
+PHASES = ("move", "settle")
+
+#: the samples.csv columns SPEC.md §9 promises, in order (the runner writes more after them)
+SAMPLE_COLUMNS = (
+    "t_s",
+    "lateness_s",
+    "ai0_v",
+    "ai1_v",
+    "ai2_v",
+    "ai3_v",
+    "ao0_v",
+    "ao1_v",
+    "theta_rad",
+    "xoa_m",
+)
+
+
+class RunStatus(StrEnum):
+    RUNNING = "running"
+    COMPLETED = "completed"
+    ABORTED = "aborted"
+    FAILED = "failed"
+
+    @property
+    def exit_code(self) -> int:
+        """The process exit code a run ending so implies (an interrupt may override it)."""
+        return EXIT_OK if self is RunStatus.COMPLETED else EXIT_ABORTED
+
+
+class TargetMeta(TypedDict):
+    x_m: float
+    y_m: float
+
+
+class StartMeta(TypedDict):
+    theta_rad: float
+    xoa_m: float
+    theta_pot_v: float
+    xoa_pot_v: float
+    samples: int
+
+
+class ClippedTable(TypedDict):
+    theta: int
+    xoa: int
+
+
+class PlannedMeta(TypedDict):
+    theta_rad: float
+    xoa_m: float
+    move_time_s: float
+    table_ticks: int
+    table_clipped: ClippedTable
+
+
+class FinalMeta(TypedDict):
+    theta_rad: float
+    xoa_m: float
+    samples: int
+
+
+class ErrorMeta(TypedDict):
+    x: float | None
+    y: float | None
+
+
+class TimingMeta(TypedDict):
+    period_s: float
+    ticks: int
+    table_ticks: int
+    settle_ticks: int
+    clock: str
+    max_overruns_in_row: int
+    # Filled in when the run ends (`runner.stats.timing_figures` and the loop's counts).
+    overruns: NotRequired[int]
+    skipped_periods: NotRequired[int]
+    lateness_p50_s: NotRequired[float | None]
+    lateness_p99_s: NotRequired[float | None]
+    lateness_max_s: NotRequired[float | None]
+    read_p50_s: NotRequired[float | None]
+    read_p99_s: NotRequired[float | None]
+    read_max_s: NotRequired[float | None]
+    compute_p50_s: NotRequired[float | None]
+    compute_p99_s: NotRequired[float | None]
+    compute_max_s: NotRequired[float | None]
+    write_p50_s: NotRequired[float | None]
+    write_p99_s: NotRequired[float | None]
+    write_max_s: NotRequired[float | None]
+
+
+class ClippedSamples(TypedDict):
+    theta: int
+    xoa: int
+    total: int
+
+
+class SamplesMeta(TypedDict):
+    file: str
+    columns: list[str]
+    phases: list[str]
+
+
+class TimesMeta(TypedDict):
+    started: str
+    ended: str | None
+
+
+class ReachedMeta(TypedDict):
+    theta: float | None
+    xoa: float | None
+
+
+class Meta(TypedDict):
+    """`meta.json`. Keys marked NotRequired appear once the run has ended (or per mode)."""
+
+    status: RunStatus
+    reason: str
+    mode: Mode
+    rig: str
+    rig_source: str
+    board: str
+    board_info: dict[str, Any]
+    #: the rig's TOML as it was read (`RigConfig.raw`)
+    config: dict[str, Any]
+    target: TargetMeta
+    start: StartMeta
+    planned: PlannedMeta
+    final: FinalMeta | None
+    error_pu: ErrorMeta
+    timing: TimingMeta
+    clipped_samples: ClippedSamples
+    outputs_zeroed: bool
+    samples: SamplesMeta
+    software: dict[str, str]
+    times: TimesMeta
+    pid: NotRequired[dict[str, dict[str, Any]]]
+    reached: NotRequired[ReachedMeta]
+    rt: NotRequired[dict[str, Any]]
+    problems: NotRequired[list[str]]
+
+
+#: the meta.json keys the figures and summaries cannot do without (dotted: nested objects)
+REQUIRED_KEYS = (
+    "status",
+    "rig",
+    "target.x_m",
+    "target.y_m",
+    "start.theta_rad",
+    "start.xoa_m",
+    "timing.period_s",
+)
+
+#: what a lister of runs needs: a record it lists may still be half made
+LISTED_KEYS = ("status", "rig")
+
+
+def lookup(doc: object, dotted: str) -> Any:
+    """A value by its dotted key (`target.x_m`) in nested dicts; None when absent."""
+    node: Any = doc
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def meta_from_json(doc: object, required: tuple[str, ...] = REQUIRED_KEYS) -> Meta:
+    """Decoded `meta.json` as `Meta`; ValueError naming what is missing or wrong.
+
+    `required` is what the caller cannot do without (`LISTED_KEYS` for a lister).
+    """
+    if not isinstance(doc, dict):
+        raise ValueError("meta.json is not a JSON object")
+    missing = [key for key in required if lookup(doc, key) is None]
+    if missing:
+        raise ValueError(f"meta.json lacks {', '.join(missing)}")
+    try:
+        status = RunStatus(doc["status"])
+    except ValueError:
+        known = ", ".join(s.value for s in RunStatus)
+        raise ValueError(f"meta.json status {doc['status']!r} is not one of {known}") from None
+    # Beyond the required keys the document is trusted as the writer made it.
+    return cast(Meta, doc | {"status": status})
+
+
+def meta_to_json(meta: Meta) -> dict[str, Any]:
+    """`meta` as the plain JSON object written to disk (the status as its string)."""
+    return dict(meta) | {"status": meta["status"].value}

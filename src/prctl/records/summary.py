@@ -1,0 +1,73 @@
+"""The closing summary of a run, read from its final `meta.json`.
+
+`prctl run` prints it at the end and the service sends it with a move's outcome, so a
+client ends with the same lines whether it ran the move or followed it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from prctl.records.schema import Meta, RunStatus
+
+#: below this fraction of its planned travel an axis is reported as stuck
+STUCK_FRACTION = 0.5
+
+
+def _ms(seconds: Any) -> str:
+    return "n/a" if seconds is None else f"{seconds * 1e3:.3f} ms"
+
+
+def _pct(value: Any) -> str:
+    return "n/a (target 0)" if value is None else f"{value * 100:+.2f} %"
+
+
+def summary_lines(meta: Meta) -> list[str]:
+    """The closing summary of a run from its final `meta.json`."""
+    timing = meta["timing"]
+    status = meta["status"]
+    head = f"{status}" + (f": {meta['reason']}" if meta.get("reason") else "")
+    lines = [
+        head,
+        f"mode {meta['mode']}, {timing['ticks']} ticks of {timing['period_s'] * 1e3:g} ms "
+        f"({timing['table_ticks']} table + {timing['settle_ticks']} settle planned)",
+    ]
+    final = meta.get("final")
+    if final is not None:
+        lines.append(
+            f"final pose: theta {final['theta_rad']:+.5f} rad, xoa {final['xoa_m']:.5f} m "
+            f"(mean of the last {final['samples']} samples)"
+        )
+        error = meta["error_pu"]
+        lines.append(f"error per unit: x {_pct(error['x'])}, y {_pct(error['y'])}")
+    # Only a move that ran to its end can tell a stuck axis from an interrupted one.
+    reached = meta.get("reached") if status is RunStatus.COMPLETED else None
+    covered = [] if reached is None else [("theta", reached["theta"]), ("xoa", reached["xoa"])]
+    for axis, fraction in covered:
+        if fraction is not None and math.isfinite(fraction) and fraction < STUCK_FRACTION:
+            lines.append(
+                f"warning: {axis} covered only {fraction * 100:.0f} % of its planned travel: "
+                "the axis stuck (SPEC.md §5); --mode pid corrects this"
+            )
+    lines.append(
+        f"lateness p50 {_ms(timing.get('lateness_p50_s'))}, p99 "
+        f"{_ms(timing.get('lateness_p99_s'))}, max {_ms(timing.get('lateness_max_s'))}; "
+        f"{timing.get('overruns', 0)} overruns, {timing.get('skipped_periods', 0)} skipped periods"
+    )
+    lines.append(
+        f"I/O p99: read {_ms(timing.get('read_p99_s'))}, compute "
+        f"{_ms(timing.get('compute_p99_s'))}, write {_ms(timing.get('write_p99_s'))}; "
+        f"{meta['clipped_samples']['total']} D/A samples clipped"
+    )
+    rt = meta.get("rt") or {}
+    if rt.get("requested_priority") is not None:
+        got = f"{rt['sched_policy']} {rt['sched_priority']}"
+        if rt.get("sched_error"):
+            got += f" (SCHED_FIFO refused: {rt['sched_error']})"
+        lock = "mlockall" if rt.get("mlockall") else f"no mlockall ({rt.get('mlockall_error')})"
+        lines.append(f"real-time: {got}, {lock}")
+    zeroed = "yes" if meta["outputs_zeroed"] else "NO: check the amplifier's enable"
+    lines.append(f"outputs zeroed: {zeroed}")
+    lines.extend(f"problem: {problem}" for problem in meta.get("problems", []))
+    return lines
