@@ -11,6 +11,7 @@ zeroed, and the record no longer says when.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -40,9 +41,8 @@ class Replay:
 
 
 def recorded_start(record: RunRecord) -> Pose:
-    return Pose(
-        theta=float(record.value("start.theta_rad")), xoa=float(record.value("start.xoa_m"))
-    )
+    start = record.meta["start"]
+    return Pose(theta=float(start["theta_rad"]), xoa=float(start["xoa_m"]))
 
 
 def written_ticks(ao0: FloatArray, ao1: FloatArray) -> int:
@@ -51,11 +51,11 @@ def written_ticks(ao0: FloatArray, ao1: FloatArray) -> int:
     return int(unwritten[0]) if unwritten.size else int(ao0.size)
 
 
-def measured_final(record: RunRecord, column: str) -> float:
+def measured_final(record: RunRecord, column: Literal["theta_rad", "xoa_m"]) -> float:
     """The run's reported final joint (settled and averaged), else its last reading."""
-    reported = record.value(f"final.{column}")
-    if reported is not None:
-        return float(reported)
+    final = record.meta.get("final")
+    if final is not None:
+        return float(final[column])
     readings = record.samples[column]
     return float(readings[np.isfinite(readings)][-1])
 
@@ -71,7 +71,11 @@ def replay(record: RunRecord, plant: RigConfig) -> Replay:
     sim = simulate_dac(
         plant, recorded_start(record), samples["ao0_v"][:played], samples["ao1_v"][:played]
     )
-    x, y = float(record.value("target.x_m")), float(record.value("target.y_m"))
+    x, y = float(record.meta["target"]["x_m"]), float(record.meta["target"]["y_m"])
+    axes: tuple[tuple[str, Literal["theta_rad", "xoa_m"]], ...] = (
+        ("theta", "theta_rad"),
+        ("xoa", "xoa_m"),
+    )
     joints = {
         name: compare_joint(
             samples["t_s"],
@@ -81,13 +85,14 @@ def replay(record: RunRecord, plant: RigConfig) -> Replay:
             planned=record.table[column],
             measured_final=measured_final(record, column),
         )
-        for name, column in (("theta", "theta_rad"), ("xoa", "xoa_m"))
+        for name, column in axes
     }
     error = picture_error(plant, x, y, sim.final)
+    measured = record.meta.get("error_pu") or {"x": None, "y": None}
     comparison = Comparison(
         theta=joints["theta"],
         xoa=joints["xoa"],
-        measured_error_pu={axis: record.value(f"error_pu.{axis}") for axis in ("x", "y")},
+        measured_error_pu={"x": measured["x"], "y": measured["y"]},
         simulated_error_pu={"x": error.x, "y": error.y},
     )
     return Replay(t=sim.t, theta=sim.theta, xoa=sim.xoa, ticks_played=played, comparison=comparison)

@@ -27,8 +27,7 @@ def test_reads_table_samples_and_meta(make_run: MakeRun) -> None:
     started = np.arange(n) * period + record.samples["lateness_s"]
     np.testing.assert_allclose(record.samples["t_s"], started, atol=1e-12)
     assert record.samples["ao0_v"][: planned.trajectory.ticks] == pytest.approx(planned.theta.dac)
-    assert record.value("target.x_m") == TARGET_M[0]
-    assert record.value("timing.nonexistent") is None
+    assert record.meta["target"]["x_m"] == TARGET_M[0]
 
 
 def test_text_columns_are_kept_apart(make_run: MakeRun) -> None:
@@ -128,3 +127,13 @@ def test_a_bad_snapshot_is_a_config_error(make_run: MakeRun) -> None:
     record.meta["config"]["geometry"]["l1"] = "-1 in"
     with pytest.raises(ConfigError, match=r"meta\.json: config: geometry\.l1"):
         record_rig(record)
+
+
+def test_refuses_an_unknown_status(make_run: MakeRun) -> None:
+    run = make_run()
+
+    def rename(meta: dict[str, Any]) -> None:
+        meta["status"] = "done"
+
+    _rewrite_meta(run, rename)
+    assert "status 'done' is not one of running, completed, aborted, failed" in _refusal(run)

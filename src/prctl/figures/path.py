@@ -16,8 +16,8 @@ from prctl.records.reader import RunRecord
 
 def path_figure(record: RunRecord, geometry: Geometry) -> Figure:
     fig, (ax,) = new_figure("Paths in the XY plane")
-    x = float(record.value("target.x_m"))
-    y = float(record.value("target.y_m"))
+    x = float(record.meta["target"]["x_m"])
+    y = float(record.meta["target"]["y_m"])
     for joints, which, style in (
         (record.table, "planned (table)", "--"),
         (record.samples, "measured (samples)", "-"),

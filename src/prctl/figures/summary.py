@@ -2,39 +2,55 @@
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, Literal
 
 from prctl.records.reader import RunRecord
+from prctl.records.schema import Meta
 
-#: (label, dotted meta key, unit shown after the value)
-ROWS = (
-    ("status", "status", ""),
-    ("reason", "reason", ""),
-    ("problems", "problems", ""),
-    ("rig", "rig", ""),
-    ("board", "board", ""),
-    ("mode", "mode", ""),
-    ("outputs zeroed", "outputs_zeroed", ""),
-    ("target x", "target.x_m", "m"),
-    ("target y", "target.y_m", "m"),
-    ("start θ", "start.theta_rad", "rad"),
-    ("start xoa", "start.xoa_m", "m"),
-    ("planned θ", "planned.theta_rad", "rad"),
-    ("planned xoa", "planned.xoa_m", "m"),
-    ("final θ", "final.theta_rad", "rad"),
-    ("final xoa", "final.xoa_m", "m"),
-    ("error x (per unit)", "error_pu.x", ""),
-    ("error y (per unit)", "error_pu.y", ""),
-    ("period", "timing.period_s", "s"),
-    ("ticks", "timing.ticks", ""),
-    ("lateness p50", "timing.lateness_p50_s", "s"),
-    ("lateness p99", "timing.lateness_p99_s", "s"),
-    ("lateness max", "timing.lateness_max_s", "s"),
-    ("overruns", "timing.overruns", ""),
-    ("skipped periods", "timing.skipped_periods", ""),
-    ("started", "times.started", ""),
-    ("prctl version", "software.prctl", ""),
+Read = Callable[[Meta], object]
+
+
+def _final(joint: Literal["theta_rad", "xoa_m"]) -> Read:
+    def read(meta: Meta) -> object:
+        final = meta.get("final")
+        return None if final is None else final[joint]
+
+    return read
+
+
+#: (label, how to read the value, unit shown after it): typed reads, so mypy follows a
+#: renamed meta key here too
+ROWS: tuple[tuple[str, Read, str], ...] = (
+    ("status", lambda m: m["status"].value, ""),
+    ("reason", lambda m: m["reason"], ""),
+    ("problems", lambda m: m.get("problems"), ""),
+    ("rig", lambda m: m["rig"], ""),
+    ("board", lambda m: m.get("board"), ""),
+    ("mode", lambda m: m.get("mode"), ""),
+    ("outputs zeroed", lambda m: m.get("outputs_zeroed"), ""),
+    ("target x", lambda m: m["target"]["x_m"], "m"),
+    ("target y", lambda m: m["target"]["y_m"], "m"),
+    ("start θ", lambda m: m["start"]["theta_rad"], "rad"),
+    ("start xoa", lambda m: m["start"]["xoa_m"], "m"),
+    ("planned θ", lambda m: m["planned"]["theta_rad"], "rad"),
+    ("planned xoa", lambda m: m["planned"]["xoa_m"], "m"),
+    ("final θ", _final("theta_rad"), "rad"),
+    ("final xoa", _final("xoa_m"), "m"),
+    ("error x (per unit)", lambda m: m["error_pu"]["x"], ""),
+    ("error y (per unit)", lambda m: m["error_pu"]["y"], ""),
+    ("period", lambda m: m["timing"]["period_s"], "s"),
+    ("ticks", lambda m: m["timing"]["ticks"], ""),
+    ("lateness p50", lambda m: m["timing"].get("lateness_p50_s"), "s"),
+    ("lateness p99", lambda m: m["timing"].get("lateness_p99_s"), "s"),
+    ("lateness max", lambda m: m["timing"].get("lateness_max_s"), "s"),
+    ("overruns", lambda m: m["timing"].get("overruns"), ""),
+    ("skipped periods", lambda m: m["timing"].get("skipped_periods"), ""),
+    ("started", lambda m: m["times"]["started"], ""),
+    ("prctl version", lambda m: m["software"]["prctl"], ""),
 )
+#: the top-level scalars ROWS shows (the rest are listed after them)
+SHOWN = frozenset({"status", "reason", "rig", "board", "mode", "outputs_zeroed"})
 
 
 def format_value(value: Any, unit: str = "") -> str:
@@ -51,11 +67,18 @@ def format_value(value: Any, unit: str = "") -> str:
     return f"{text} {unit}" if unit else text
 
 
+def _value(read: Read, meta: Meta) -> object:
+    """What `read` finds; None where the record lacks it (an older or half-made run)."""
+    try:
+        return read(meta)
+    except KeyError:
+        return None
+
+
 def summary_rows(record: RunRecord) -> list[tuple[str, str]]:
     """The fixed rows, then any other scalar top-level meta value the runner added."""
-    rows = [(label, format_value(record.value(key), unit)) for label, key, unit in ROWS]
-    shown = {key for _, key, _ in ROWS}
+    rows = [(label, format_value(_value(read, record.meta), unit)) for label, read, unit in ROWS]
     for key, value in record.meta.items():
-        if key not in shown and not isinstance(value, dict | list):
+        if key not in SHOWN and not isinstance(value, dict | list):
             rows.append((key, format_value(value)))
     return rows

@@ -39,7 +39,7 @@ def overrun_ticks(samples: dict[str, FloatArray], period: float) -> NDArray[np.i
 
 def lateness_p99(record: RunRecord) -> float | None:
     """The run's reported p99 lateness (s), else the samples' own; None without either."""
-    reported = record.value("timing.lateness_p99_s")
+    reported = record.meta["timing"].get("lateness_p99_s")
     if reported is not None:
         return float(reported)
     lateness = record.samples["lateness_s"]
@@ -51,10 +51,10 @@ def timing_figure(record: RunRecord) -> Figure:
     fig, (over_time, histogram) = new_figure("Loop timing", rows=2)
     t = record.samples["t_s"]
     late_ms = record.samples["lateness_s"] * MS_PER_S
-    period = float(record.value("timing.period_s"))
+    period = float(record.meta["timing"]["period_s"])
     missed = overrun_ticks(record.samples, period)
     overrun_label = f"overruns (busy ≥ 1 period): {missed.size} seen"
-    reported = record.value("timing.overruns")
+    reported = record.meta["timing"].get("overruns")
     if reported is not None:
         overrun_label += f", {reported} reported"
 

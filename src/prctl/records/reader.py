@@ -11,14 +11,13 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from prctl.config import RigConfig, load_rig, validate_rig
 from prctl.errors import ConfigError
-from prctl.records.schema import SAMPLE_COLUMNS, Meta, lookup, meta_from_json
+from prctl.records.schema import SAMPLE_COLUMNS, Meta, meta_from_json
 from prctl.records.tablefile import read_table_csv
 
 FloatArray = NDArray[np.float64]
@@ -37,10 +36,6 @@ class RunRecord:
     #: samples.csv columns that hold text (e.g. the phase of each tick)
     labels: dict[str, NDArray[np.str_]]
     table: dict[str, FloatArray]
-
-    def value(self, dotted: str) -> Any:
-        """A meta.json value by its dotted key (`target.x_m`); None when absent."""
-        return lookup(self.meta, dotted)
 
 
 def _not_a_run(run_dir: Path, what: str) -> ConfigError:

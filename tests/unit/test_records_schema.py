@@ -1,0 +1,42 @@
+"""The run record's shape: statuses and their exit codes, meta.json in and out unchanged."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from prctl.errors import EXIT_ABORTED, EXIT_OK
+from prctl.records.schema import RunStatus, meta_from_json, meta_to_json
+from tests.synthrun import MakeRun
+
+
+@pytest.mark.parametrize(
+    ("status", "code"),
+    [
+        (RunStatus.COMPLETED, EXIT_OK),
+        (RunStatus.ABORTED, EXIT_ABORTED),
+        (RunStatus.FAILED, EXIT_ABORTED),
+        (RunStatus.RUNNING, EXIT_ABORTED),
+    ],
+)
+def test_each_status_implies_its_exit_code(status: RunStatus, code: int) -> None:
+    assert status.exit_code == code
+
+
+def test_meta_reads_and_writes_back_as_it_was_on_disk(make_run: MakeRun) -> None:
+    doc = json.loads((make_run() / "meta.json").read_text())
+    meta = meta_from_json(doc)
+    assert meta["status"] is RunStatus(doc["status"])
+    back = meta_to_json(meta)
+    assert json.loads(json.dumps(back, allow_nan=False)) == doc
+    assert type(back["status"]) is str
+
+
+def test_a_lister_asks_only_what_it_names() -> None:
+    half_made = {"status": "running", "rig": "prototype"}
+    assert meta_from_json(half_made, ("status", "rig"))["status"] is RunStatus.RUNNING
+    with pytest.raises(ValueError, match=r"meta\.json lacks target\.x_m"):
+        meta_from_json(half_made)
+    with pytest.raises(ValueError, match="not a JSON object"):
+        meta_from_json([half_made])
