@@ -20,6 +20,7 @@ from typing import Any
 from prctl.boards.registry import open_board
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig, validate_rig
+from prctl.records.schema import MODES
 from prctl.runner import MoveOptions, Target, run_move
 
 INCH = 0.0254
@@ -82,12 +83,12 @@ def main() -> None:
         for plant in PLANTS:
             url = plant.format(rig=args.rig)
             for x, y in TARGETS[args.rig]:
-                for mode in ("feedforward", "pid"):
+                for mode in MODES:
                     row = landing(rig, url, x, y, mode, Path(runs))
                     report["moves"].append(
                         {"board": url, "x_in": x, "y_in": y, "mode": mode, **row}
                     )
-    for mode in ("feedforward", "pid"):
+    for mode in MODES:
         report[f"worst_{mode}"] = worst([m for m in report["moves"] if m["mode"] == mode])
     print(json.dumps(report, indent=2))
 

@@ -1,7 +1,8 @@
 """The exception hierarchy: one root, each subclass also the builtin it behaves like.
 
 Every error carries the values involved, so a caller can act on them and the CLI can
-print one line naming what is wrong and how to fix it.
+print one line naming what is wrong and how to fix it, then exit with the error's code:
+the exit codes are defined here once, for the errors, the runner and the CLI alike.
 """
 
 from __future__ import annotations
@@ -116,7 +117,7 @@ class ServiceRefusedError(ServiceError):
 
     def __init__(self, code: str, message: str) -> None:
         self.code = code
-        self.exit_code = 1 if code == "failed" else 2
+        self.exit_code = EXIT_ABORTED if code == "failed" else EXIT_BAD_INPUT
         super().__init__(message)
 
 

@@ -30,6 +30,7 @@ def move(
     anything moved (bad input, unreachable, busy) or no service; 130 Ctrl-C (the move is
     aborted first).
     """
+    from prctl.records.schema import RunStatus
     from prctl.runner import AbortRequest, abort_on_signals
     from prctl.runner.view import LiveView
     from prctl.service.client import ServiceClient
@@ -47,5 +48,5 @@ def move(
     for line in outcome["summary"]:
         typer.echo(line)
     typer.echo(run_dir)
-    interrupted = abort.is_set() and outcome["status"] != "completed"
+    interrupted = abort.is_set() and outcome["status"] != RunStatus.COMPLETED
     raise typer.Exit(abort.exit_code if interrupted else int(outcome["exit_code"]))

@@ -10,12 +10,12 @@ and summaries cannot do without.
 from __future__ import annotations
 
 from enum import StrEnum
-from typing import Any, Literal, NotRequired, TypedDict, cast
+from typing import Any, Literal, NotRequired, TypedDict, cast, get_args
 
 from prctl.errors import EXIT_ABORTED, EXIT_OK
 
 Mode = Literal["feedforward", "pid"]
-MODES: tuple[Mode, ...] = ("feedforward", "pid")
+MODES: tuple[Mode, ...] = get_args(Mode)
 
 #: a tick's phase, stored in the sample buffer as its index here
 MOVE, SETTLE = 0, 1

@@ -18,6 +18,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
+from prctl.records.schema import Mode
+
 MAX_REQUEST = 64 * 1024
 
 
@@ -30,7 +32,7 @@ class MoveRequest(_Request):
     #: quantities as on the command line: bare lengths in inches, or with a unit
     x: str = Field(min_length=1, max_length=64)
     y: str = Field(min_length=1, max_length=64)
-    mode: Literal["feedforward", "pid"] = "feedforward"
+    mode: Mode = "feedforward"
     move_time: str | None = Field(default=None, min_length=1, max_length=64)
 
 
