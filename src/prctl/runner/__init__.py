@@ -1,6 +1,8 @@
-"""The 100 Hz real-time runner: one move, its safety checks and its record (SPEC.md §7–§9).
+"""The 100 Hz real-time runner: one move and its safety checks (SPEC.md §7–§9).
 
 Use `run_move` from the command line or a service thread alike; see `prctl.runner.move`.
+It stands on `prctl.plan` (the table it plays) and `prctl.records` (the record it
+writes, in the shape `prctl.records.schema` owns).
 """
 
 from prctl.runner.abort import AbortRequest, abort_on_signals
