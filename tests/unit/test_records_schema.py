@@ -7,7 +7,7 @@ import json
 import pytest
 
 from prctl.errors import EXIT_ABORTED, EXIT_OK
-from prctl.records.schema import RunStatus, meta_from_json, meta_to_json
+from prctl.records.schema import RunStatus, meta_from_json, meta_to_json, optional
 from tests.synthrun import MakeRun
 
 
@@ -40,3 +40,11 @@ def test_a_lister_asks_only_what_it_names() -> None:
         meta_from_json(half_made)
     with pytest.raises(ValueError, match="not a JSON object"):
         meta_from_json([half_made])
+
+
+def test_optional_is_none_only_where_the_key_is_absent() -> None:
+    meta = meta_from_json({"status": "failed", "rig": "prototype", "final": None}, ())
+    assert optional(lambda: meta["rt"]) is None
+    assert optional(lambda: meta["status"]) is RunStatus.FAILED
+    with pytest.raises(TypeError):
+        optional(lambda: meta["final"]["samples"])  # type: ignore[index]

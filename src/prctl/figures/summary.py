@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from typing import Any, Literal
 
 from prctl.records.reader import RunRecord
-from prctl.records.schema import Meta
+from prctl.records.schema import Meta, optional
 
 Read = Callable[[Meta], object]
 
 
 def _final(joint: Literal["theta_rad", "xoa_m"]) -> Read:
     def read(meta: Meta) -> object:
-        final = meta.get("final")
+        final = meta["final"]
         return None if final is None else final[joint]
 
     return read
@@ -24,11 +25,11 @@ def _final(joint: Literal["theta_rad", "xoa_m"]) -> Read:
 ROWS: tuple[tuple[str, Read, str], ...] = (
     ("status", lambda m: m["status"].value, ""),
     ("reason", lambda m: m["reason"], ""),
-    ("problems", lambda m: m.get("problems"), ""),
+    ("problems", lambda m: m["problems"], ""),
     ("rig", lambda m: m["rig"], ""),
-    ("board", lambda m: m.get("board"), ""),
-    ("mode", lambda m: m.get("mode"), ""),
-    ("outputs zeroed", lambda m: m.get("outputs_zeroed"), ""),
+    ("board", lambda m: m["board"], ""),
+    ("mode", lambda m: m["mode"], ""),
+    ("outputs zeroed", lambda m: m["outputs_zeroed"], ""),
     ("target x", lambda m: m["target"]["x_m"], "m"),
     ("target y", lambda m: m["target"]["y_m"], "m"),
     ("start θ", lambda m: m["start"]["theta_rad"], "rad"),
@@ -41,11 +42,11 @@ ROWS: tuple[tuple[str, Read, str], ...] = (
     ("error y (per unit)", lambda m: m["error_pu"]["y"], ""),
     ("period", lambda m: m["timing"]["period_s"], "s"),
     ("ticks", lambda m: m["timing"]["ticks"], ""),
-    ("lateness p50", lambda m: m["timing"].get("lateness_p50_s"), "s"),
-    ("lateness p99", lambda m: m["timing"].get("lateness_p99_s"), "s"),
-    ("lateness max", lambda m: m["timing"].get("lateness_max_s"), "s"),
-    ("overruns", lambda m: m["timing"].get("overruns"), ""),
-    ("skipped periods", lambda m: m["timing"].get("skipped_periods"), ""),
+    ("lateness p50", lambda m: m["timing"]["lateness_p50_s"], "s"),
+    ("lateness p99", lambda m: m["timing"]["lateness_p99_s"], "s"),
+    ("lateness max", lambda m: m["timing"]["lateness_max_s"], "s"),
+    ("overruns", lambda m: m["timing"]["overruns"], ""),
+    ("skipped periods", lambda m: m["timing"]["skipped_periods"], ""),
     ("started", lambda m: m["times"]["started"], ""),
     ("prctl version", lambda m: m["software"]["prctl"], ""),
 )
@@ -67,17 +68,12 @@ def format_value(value: Any, unit: str = "") -> str:
     return f"{text} {unit}" if unit else text
 
 
-def _value(read: Read, meta: Meta) -> object:
-    """What `read` finds; None where the record lacks it (an older or half-made run)."""
-    try:
-        return read(meta)
-    except KeyError:
-        return None
-
-
 def summary_rows(record: RunRecord) -> list[tuple[str, str]]:
     """The fixed rows, then any other scalar top-level meta value the runner added."""
-    rows = [(label, format_value(_value(read, record.meta), unit)) for label, read, unit in ROWS]
+    rows = [
+        (label, format_value(optional(partial(read, record.meta)), unit))
+        for label, read, unit in ROWS
+    ]
     for key, value in record.meta.items():
         if key not in SHOWN and not isinstance(value, dict | list):
             rows.append((key, format_value(value)))

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from prctl.figures.canvas import new_figure
 from prctl.figures.joints import TIME_LABEL
 from prctl.records.reader import FloatArray, RunRecord
+from prctl.records.schema import optional
 
 MS_PER_S = 1e3
 HISTOGRAM_BINS = 50
@@ -39,7 +40,7 @@ def overrun_ticks(samples: dict[str, FloatArray], period: float) -> NDArray[np.i
 
 def lateness_p99(record: RunRecord) -> float | None:
     """The run's reported p99 lateness (s), else the samples' own; None without either."""
-    reported = record.meta["timing"].get("lateness_p99_s")
+    reported = optional(lambda: record.meta["timing"]["lateness_p99_s"])
     if reported is not None:
         return float(reported)
     lateness = record.samples["lateness_s"]
@@ -54,7 +55,7 @@ def timing_figure(record: RunRecord) -> Figure:
     period = float(record.meta["timing"]["period_s"])
     missed = overrun_ticks(record.samples, period)
     overrun_label = f"overruns (busy ≥ 1 period): {missed.size} seen"
-    reported = record.meta["timing"].get("overruns")
+    reported = optional(lambda: record.meta["timing"]["overruns"])
     if reported is not None:
         overrun_label += f", {reported} reported"
 

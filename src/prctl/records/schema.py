@@ -9,10 +9,13 @@ and summaries cannot do without.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import StrEnum
-from typing import Any, Literal, NotRequired, TypedDict, cast, get_args
+from typing import Any, Literal, NotRequired, TypedDict, TypeVar, cast, get_args
 
 from prctl.errors import EXIT_ABORTED, EXIT_OK
+
+T = TypeVar("T")
 
 Mode = Literal["feedforward", "pid"]
 MODES: tuple[Mode, ...] = get_args(Mode)
@@ -183,6 +186,18 @@ def lookup(doc: object, dotted: str) -> Any:
             return None
         node = node[part]
     return node
+
+
+def optional(read: Callable[[], T]) -> T | None:
+    """`read()`, or None where the record lacks the key (an older or half-made run).
+
+    Readers index `Meta` inside `read` rather than calling `.get`: mypy checks an index
+    against the schema, not a `.get`'s key, so a renamed key is found here too.
+    """
+    try:
+        return read()
+    except KeyError:
+        return None
 
 
 def meta_from_json(doc: object, required: tuple[str, ...] = REQUIRED_KEYS) -> Meta:

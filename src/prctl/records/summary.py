@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from prctl.records.schema import Meta, RunStatus
+from prctl.records.schema import Meta, RunStatus, optional
 
 #: below this fraction of its planned travel an axis is reported as stuck
 STUCK_FRACTION = 0.5
@@ -27,13 +27,13 @@ def summary_lines(meta: Meta) -> list[str]:
     """The closing summary of a run from its final `meta.json`."""
     timing = meta["timing"]
     status = meta["status"]
-    head = f"{status}" + (f": {meta['reason']}" if meta.get("reason") else "")
+    head = f"{status}" + (f": {meta['reason']}" if optional(lambda: meta["reason"]) else "")
     lines = [
         head,
         f"mode {meta['mode']}, {timing['ticks']} ticks of {timing['period_s'] * 1e3:g} ms "
         f"({timing['table_ticks']} table + {timing['settle_ticks']} settle planned)",
     ]
-    final = meta.get("final")
+    final = optional(lambda: meta["final"])
     if final is not None:
         lines.append(
             f"final pose: theta {final['theta_rad']:+.5f} rad, xoa {final['xoa_m']:.5f} m "
@@ -42,7 +42,7 @@ def summary_lines(meta: Meta) -> list[str]:
         error = meta["error_pu"]
         lines.append(f"error per unit: x {_pct(error['x'])}, y {_pct(error['y'])}")
     # Only a move that ran to its end can tell a stuck axis from an interrupted one.
-    reached = meta.get("reached") if status is RunStatus.COMPLETED else None
+    reached = optional(lambda: meta["reached"]) if status is RunStatus.COMPLETED else None
     covered = [] if reached is None else [("theta", reached["theta"]), ("xoa", reached["xoa"])]
     for axis, fraction in covered:
         if fraction is not None and math.isfinite(fraction) and fraction < STUCK_FRACTION:
@@ -50,17 +50,24 @@ def summary_lines(meta: Meta) -> list[str]:
                 f"warning: {axis} covered only {fraction * 100:.0f} % of its planned travel: "
                 "the axis stuck (SPEC.md §5); --mode pid corrects this"
             )
+    late = [optional(lambda: timing["lateness_p50_s"]), optional(lambda: timing["lateness_p99_s"])]
+    late.append(optional(lambda: timing["lateness_max_s"]))
+    overruns = optional(lambda: timing["overruns"]) or 0
+    skipped = optional(lambda: timing["skipped_periods"]) or 0
     lines.append(
-        f"lateness p50 {_ms(timing.get('lateness_p50_s'))}, p99 "
-        f"{_ms(timing.get('lateness_p99_s'))}, max {_ms(timing.get('lateness_max_s'))}; "
-        f"{timing.get('overruns', 0)} overruns, {timing.get('skipped_periods', 0)} skipped periods"
+        f"lateness p50 {_ms(late[0])}, p99 {_ms(late[1])}, max {_ms(late[2])}; "
+        f"{overruns} overruns, {skipped} skipped periods"
     )
+    read, compute = (
+        optional(lambda: timing["read_p99_s"]),
+        optional(lambda: timing["compute_p99_s"]),
+    )
+    write = optional(lambda: timing["write_p99_s"])
     lines.append(
-        f"I/O p99: read {_ms(timing.get('read_p99_s'))}, compute "
-        f"{_ms(timing.get('compute_p99_s'))}, write {_ms(timing.get('write_p99_s'))}; "
+        f"I/O p99: read {_ms(read)}, compute {_ms(compute)}, write {_ms(write)}; "
         f"{meta['clipped_samples']['total']} D/A samples clipped"
     )
-    rt = meta.get("rt") or {}
+    rt = optional(lambda: meta["rt"]) or {}
     if rt.get("requested_priority") is not None:
         got = f"{rt['sched_policy']} {rt['sched_priority']}"
         if rt.get("sched_error"):
@@ -69,5 +76,5 @@ def summary_lines(meta: Meta) -> list[str]:
         lines.append(f"real-time: {got}, {lock}")
     zeroed = "yes" if meta["outputs_zeroed"] else "NO: check the amplifier's enable"
     lines.append(f"outputs zeroed: {zeroed}")
-    lines.extend(f"problem: {problem}" for problem in meta.get("problems", []))
+    lines.extend(f"problem: {problem}" for problem in optional(lambda: meta["problems"]) or [])
     return lines
