@@ -22,7 +22,7 @@ from typing import Any
 
 import pytest
 
-from prctl.boards.serial_emulator import SerialEmulator
+from prctl.boards.serial.emulator import SerialEmulator
 from prctl.clock import MonotonicClock
 from prctl.config import load_rig
 from tests.doubles.libuldaq import harness

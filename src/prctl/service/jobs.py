@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 from typing import Generic, TypeVar
 
 from prctl.errors import ApiErrorCode
+from prctl.records.schema import Mode
 from prctl.runner import AbortRequest, Progress, Target
-from prctl.runner.control import Mode
 from prctl.service.answer import Answer
 from prctl.service.protocol import RequestError
 from prctl.service.replies import Started, Zeroed

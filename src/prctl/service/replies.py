@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
 
+from prctl.records.schema import Mode
 from prctl.runner import Target
-from prctl.runner.control import Mode
 
 
 class Reply(Protocol):

@@ -1,0 +1,80 @@
+"""The closing summary of a run, read from its final `meta.json`.
+
+`prctl run` prints it at the end and the service sends it with a move's outcome, so a
+client ends with the same lines whether it ran the move or followed it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from prctl.records.schema import Meta, RunStatus, optional
+
+#: below this fraction of its planned travel an axis is reported as stuck
+STUCK_FRACTION = 0.5
+
+
+def _ms(seconds: Any) -> str:
+    return "n/a" if seconds is None else f"{seconds * 1e3:.3f} ms"
+
+
+def _pct(value: Any) -> str:
+    return "n/a (target 0)" if value is None else f"{value * 100:+.2f} %"
+
+
+def summary_lines(meta: Meta) -> list[str]:
+    """The closing summary of a run from its final `meta.json`."""
+    timing = meta["timing"]
+    status = meta["status"]
+    head = f"{status}" + (f": {meta['reason']}" if optional(lambda: meta["reason"]) else "")
+    lines = [
+        head,
+        f"mode {meta['mode']}, {timing['ticks']} ticks of {timing['period_s'] * 1e3:g} ms "
+        f"({timing['table_ticks']} table + {timing['settle_ticks']} settle planned)",
+    ]
+    final = optional(lambda: meta["final"])
+    if final is not None:
+        lines.append(
+            f"final pose: theta {final['theta_rad']:+.5f} rad, xoa {final['xoa_m']:.5f} m "
+            f"(mean of the last {final['samples']} samples)"
+        )
+        error = meta["error_pu"]
+        lines.append(f"error per unit: x {_pct(error['x'])}, y {_pct(error['y'])}")
+    # Only a move that ran to its end can tell a stuck axis from an interrupted one.
+    reached = optional(lambda: meta["reached"]) if status is RunStatus.COMPLETED else None
+    covered = [] if reached is None else [("theta", reached["theta"]), ("xoa", reached["xoa"])]
+    for axis, fraction in covered:
+        if fraction is not None and math.isfinite(fraction) and fraction < STUCK_FRACTION:
+            lines.append(
+                f"warning: {axis} covered only {fraction * 100:.0f} % of its planned travel: "
+                "the axis stuck (SPEC.md §5); --mode pid corrects this"
+            )
+    late = [optional(lambda: timing["lateness_p50_s"]), optional(lambda: timing["lateness_p99_s"])]
+    late.append(optional(lambda: timing["lateness_max_s"]))
+    overruns = optional(lambda: timing["overruns"]) or 0
+    skipped = optional(lambda: timing["skipped_periods"]) or 0
+    lines.append(
+        f"lateness p50 {_ms(late[0])}, p99 {_ms(late[1])}, max {_ms(late[2])}; "
+        f"{overruns} overruns, {skipped} skipped periods"
+    )
+    read, compute = (
+        optional(lambda: timing["read_p99_s"]),
+        optional(lambda: timing["compute_p99_s"]),
+    )
+    write = optional(lambda: timing["write_p99_s"])
+    lines.append(
+        f"I/O p99: read {_ms(read)}, compute {_ms(compute)}, write {_ms(write)}; "
+        f"{meta['clipped_samples']['total']} D/A samples clipped"
+    )
+    rt = optional(lambda: meta["rt"]) or {}
+    if rt.get("requested_priority") is not None:
+        got = f"{rt['sched_policy']} {rt['sched_priority']}"
+        if rt.get("sched_error"):
+            got += f" (SCHED_FIFO refused: {rt['sched_error']})"
+        lock = "mlockall" if rt.get("mlockall") else f"no mlockall ({rt.get('mlockall_error')})"
+        lines.append(f"real-time: {got}, {lock}")
+    zeroed = "yes" if meta["outputs_zeroed"] else "NO: check the amplifier's enable"
+    lines.append(f"outputs zeroed: {zeroed}")
+    lines.extend(f"problem: {problem}" for problem in optional(lambda: meta["problems"]) or [])
+    return lines
