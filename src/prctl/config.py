@@ -198,6 +198,17 @@ class Control(_Strict):
         return self
 
 
+class DefaultMove(_Strict):
+    """The picture point a move goes to when neither `--x` nor `--y` is given.
+
+    TRQJOHN.C and TRQ94MAT.M had their set point written in the program and ran it with no
+    arguments; a rig config carries it instead, as `[move]` with `x` and `y`.
+    """
+
+    x: Length
+    y: Length
+
+
 class RigConfig(_Strict):
     name: str
     description: str = ""
@@ -207,6 +218,7 @@ class RigConfig(_Strict):
     xoa: XoaAxis
     daq: Daq
     control: Control
+    move: DefaultMove | None = None
     #: where it was loaded from, and the TOML as read, for the run record
     source: str = ""
     raw: dict[str, Any] = Field(default_factory=dict, repr=False)

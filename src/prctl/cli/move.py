@@ -13,8 +13,8 @@ from prctl.cli import options
 
 def move(
     rig: Annotated[str, typer.Option("--rig", help="the rig whose service to use (its name)")],
-    x: Annotated[str, typer.Option("--x", help="picture point x; " + options.LENGTH_HELP)],
-    y: Annotated[str, typer.Option("--y", help="picture point y; " + options.LENGTH_HELP)],
+    x: Annotated[str | None, typer.Option("--x", help=options.X_HELP)] = None,
+    y: Annotated[str | None, typer.Option("--y", help=options.Y_HELP)] = None,
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
@@ -35,15 +35,19 @@ def move(
     from prctl.service.client import ServiceClient
     from prctl.service.follow import follow_move
 
+    point = options.picture_point(x, y, rig)
     abort = AbortRequest()
     path = options.service_socket(rig, socket_path)
     # From the request on, Ctrl-C and SIGTERM ask the service to abort the move.
     with ServiceClient(path) as client, abort_on_signals(abort):
-        reply = client.call("move", x=x, y=y, mode=mode, move_time=move_time)
+        # The rig's default is sent as x and y, so the service's API has no default of its own.
+        reply = client.call("move", x=point.x, y=point.y, mode=mode, move_time=move_time)
         run_dir = str(reply["run_dir"])
+        typer.echo(point.describe())
         typer.echo(f"moving: {run_dir}")
         with LiveView(sys.stdout, interactive=sys.stdout.isatty()) as view:
             outcome = follow_move(client, run_dir, view.update, abort)
+    typer.echo(point.describe())
     for line in outcome["summary"]:
         typer.echo(line)
     typer.echo(run_dir)

@@ -12,9 +12,9 @@ from prctl.cli import options
 
 def plan(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
-    x: Annotated[str, typer.Option("--x", help="picture point x; " + options.LENGTH_HELP)],
-    y: Annotated[str, typer.Option("--y", help="picture point y; " + options.LENGTH_HELP)],
     out: Annotated[Path, typer.Option("--out", help="directory for table.csv and legacy/")],
+    x: Annotated[str | None, typer.Option("--x", help=options.X_HELP)] = None,
+    y: Annotated[str | None, typer.Option("--y", help=options.Y_HELP)] = None,
     from_theta: Annotated[
         str | None,
         typer.Option("--from-theta", help="start theta (default 0); " + options.ANGLE_HELP),
@@ -39,6 +39,7 @@ def plan(
     from prctl.tablefile import save_table
 
     config = options.rig(rig)
+    point = options.picture_point(x, y, config)
     home = home_pose(config)
     start = Pose(
         theta=home.theta if from_theta is None else options.angle(from_theta, "--from-theta"),
@@ -47,13 +48,14 @@ def plan(
     table = plan_table(
         config,
         start,
-        options.length(x, "--x"),
-        options.length(y, "--y"),
+        point.x_m,
+        point.y_m,
         move_time=None if move_time is None else options.duration(move_time, "--move-time"),
         coupled=coupled,
     )
     save_table(out, table)
     tr = table.trajectory
+    typer.echo(point.describe())
     typer.echo(
         f"planned {tr.ticks} samples over {tr.t[-1]:.2f} s: theta {tr.theta[0]:+.5f} -> "
         f"{tr.theta[-1]:+.5f} rad, xoa {tr.xoa[0]:.5f} -> {tr.xoa[-1]:.5f} m; "

@@ -20,8 +20,8 @@ MODES = ("feedforward", "pid")
 
 def run(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
-    x: Annotated[str, typer.Option("--x", help="picture point x; " + options.LENGTH_HELP)],
-    y: Annotated[str, typer.Option("--y", help="picture point y; " + options.LENGTH_HELP)],
+    x: Annotated[str | None, typer.Option("--x", help=options.X_HELP)] = None,
+    y: Annotated[str | None, typer.Option("--y", help=options.Y_HELP)] = None,
     board: Annotated[
         str | None, typer.Option("--board", help="board URL (default: the rig's board)")
     ] = None,
@@ -59,7 +59,8 @@ def run(
     from prctl.runner.view import LiveView, summary_lines
 
     config = options.rig(rig)
-    target = Target(options.length(x, "--x"), options.length(y, "--y"))
+    point = options.picture_point(x, y, config)
+    target = Target(point.x_m, point.y_m)
     duration = None if move_time is None else options.duration(move_time, "--move-time")
     if mode not in MODES:
         raise ConfigError(f"unknown mode {mode!r}; choose feedforward or pid", key="--mode")
@@ -84,6 +85,7 @@ def run(
     with ExitStack() as during_move:
 
         def confirm(planned: PlannedMove) -> bool:
+            typer.echo(point.describe())
             typer.echo(_plan_text(planned))
             if not yes and not _ask("start the move?"):
                 return False
@@ -112,6 +114,7 @@ def run(
     if closing is not None:
         # The move's record already says whether its final 0 V write returned.
         typer.echo(f"warning: closing the board failed: {closing}", err=True)
+    typer.echo(point.describe())
     for line in summary_lines(result.meta):
         typer.echo(line)
     if plot:
