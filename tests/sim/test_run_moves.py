@@ -12,6 +12,7 @@ import pytest
 from prctl.legacy import AD_FILES, TABLE_FILES
 from prctl.runner.buffer import COLUMNS
 from tests.sim.runs import INCH, PROTOTYPE_MOVE, meta, run_cli, samples
+from tests.unit.cli import one_error_line, prctl
 
 TABLE_TICKS, SETTLE_TICKS = 361, 100
 
@@ -99,3 +100,32 @@ def test_the_operator_confirms_on_a_terminal(
     assert len(list(tmp_path.glob("*/meta.json"))) == runs
     if answer == "n":
         assert "nothing moved" in err
+
+
+def test_the_operators_plain_command_plays_the_default_move(tmp_path: Path) -> None:
+    """`prctl run --rig prototype` moves to TRQJOHN.C's 3.5 mm, as `--x 3.5mm --y 3.5mm`."""
+    plain = ("run", "--rig", "prototype", "--board", "sim://", "--yes", "--virtual-time")
+    default = prctl(*plain, "--runs-dir", tmp_path / "default")
+    assert default.returncode == 0, default.stderr
+    given, given_dir = run_cli(tmp_path / "given", "--virtual-time", x="3.5mm", y="3.5mm")
+    assert given.returncode == 0, given.stderr
+    default_dir = Path(default.stdout.strip().splitlines()[-1])
+    assert meta(default_dir)["target"] == {"x_m": 3.5e-3, "y_m": 3.5e-3}
+    assert given_dir is not None
+    for name in ("table.csv", *(f"legacy/{f}" for f in TABLE_FILES + AD_FILES)):
+        assert (default_dir / name).read_bytes() == (given_dir / name).read_bytes(), name
+    # the confirmation and the summary both name the default move
+    said = "target: picture point x 3.5 mm, y 3.5 mm (the rig's default move)"
+    assert default.stdout.count(said) == 2
+    assert given.stdout.count("target: picture point x 3.5mm, y 3.5mm (as given)") == 2
+
+
+@pytest.mark.parametrize(("given", "missing"), [("--x", "--y"), ("--y", "--x")])
+def test_run_refuses_one_coordinate_alone(tmp_path: Path, given: str, missing: str) -> None:
+    result = prctl(
+        "run", "--rig", "prototype", given, "3.5mm", "--yes", "--virtual-time",
+        "--runs-dir", tmp_path,
+    )  # fmt: skip
+    assert result.returncode == 2
+    assert one_error_line(result).startswith(f"error: {missing}: missing while {given} is given")
+    assert not tmp_path.exists() or list(tmp_path.iterdir()) == []

@@ -137,3 +137,43 @@ def test_every_command_has_help() -> None:
         result = prctl(name, "--help")
         assert result.returncode == 0, result.stderr
         assert "Usage" in result.stdout
+
+
+def _files(directory: Path) -> dict[str, bytes]:
+    return {
+        str(p.relative_to(directory)): p.read_bytes() for p in directory.rglob("*") if p.is_file()
+    }
+
+
+def test_plan_without_x_and_y_is_the_rigs_default_move(tmp_path: Path) -> None:
+    default = prctl("plan", "--rig", "model", "--out", tmp_path / "default")
+    given = prctl("plan", "--rig", "model", "--x", "1", "--y", "1", "--out", tmp_path / "given")
+    assert default.returncode == 0, default.stderr
+    assert given.returncode == 0, given.stderr
+    files = _files(tmp_path / "default")
+    assert "table.csv" in files and len(files) == 1 + len(TABLE_FILES)
+    assert files == _files(tmp_path / "given")
+    assert "target: picture point x 1 in, y 1 in (the rig's default move)" in default.stdout
+    assert "(as given)" in given.stdout
+
+
+@pytest.mark.parametrize(("args", "missing"), [(["--x", "1"], "--y"), (["--y", "1"], "--x")])
+def test_plan_refuses_one_coordinate_alone(tmp_path: Path, args: list[str], missing: str) -> None:
+    out = tmp_path / "never"
+    result = prctl("plan", "--rig", "model", *args, "--out", out)
+    assert result.returncode == 2
+    line = one_error_line(result)
+    assert line.startswith(f"error: {missing}: missing while") and "give both" in line
+    assert not out.exists()
+
+
+def test_plan_without_a_default_move_asks_for_x_and_y(tmp_path: Path) -> None:
+    text = (shipped_dir() / "prototype.toml").read_text()
+    path = tmp_path / "rig.toml"
+    path.write_text(text[: text.index("[move]")])
+    result = prctl("plan", "--rig", path, "--out", tmp_path / "never")
+    assert result.returncode == 2
+    line = one_error_line(result)
+    assert "names no default move; give --x and --y, or add a [move] table" in line
+    assert str(path) in line
+    assert not (tmp_path / "never").exists()

@@ -42,6 +42,22 @@ def test_values_are_converted_to_si() -> None:
     assert load_rig("model").theta.motor.L == pytest.approx(6.17e-3)
 
 
+def test_the_shipped_default_moves_are_the_programs_set_points() -> None:
+    # TRQJOHN.C: x = y = 1*(35/25.4)/10 in; TRQ94MAT.M: x = y = 1 in
+    prototype, model = load_rig("prototype").move, load_rig("model").move
+    assert prototype is not None and model is not None
+    set_point = 35 / 25.4 / 10 * INCH
+    assert (prototype.x, prototype.y) == pytest.approx((set_point, set_point), rel=1e-12)
+    assert (model.x, model.y) == pytest.approx((INCH, INCH), rel=1e-12)
+
+
+def test_a_rig_without_a_default_move_loads(tmp_path: Path) -> None:
+    text = (shipped_dir() / "model.toml").read_text()
+    path = tmp_path / "rig.toml"
+    path.write_text(text[: text.index("[move]")])
+    assert load_rig(str(path)).move is None
+
+
 def test_the_shipped_configs_are_inside_the_package() -> None:
     import prctl
 
@@ -87,6 +103,8 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
         ('move_time = "3.6 s"', 'move_time = "3.605 s"', r"control: move_time must be a whole"),
         ('Ts = "0.22437 ozf*in"', 'Ts = "0.1 ozf*in"', r"Ts \(static friction\) must be at least"),
         ('travel = ["-1.0 rad", "1.0 rad"]', 'travel = ["1 rad", "-1 rad"]', r"low < high"),
+        ('x = "3.5 mm"', 'x = "3.5 s"', r"move\.x: .*wrong dimension"),
+        ('y = "3.5 mm"', "y = 3.5", r"move\.y: .*no unit"),
     ],
 )
 def test_bad_values_name_the_key_and_the_file(
