@@ -3,7 +3,7 @@
 Prints the pty's path, then answers until interrupted:
 
     python scripts/serial_emulator.py --rig prototype &
-    prctl run --rig prototype --x 0.1378 --y 0.1378 --board serial:///dev/pts/N --yes
+    prctl run --rig prototype --board serial:///dev/pts/N --yes
 
 The plant follows the real clock, the only time line two processes share (see
 prctl.boards.serial_emulator).

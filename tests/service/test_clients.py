@@ -71,7 +71,10 @@ def test_move_completes_and_prints_the_run_dir(service: Service) -> None:
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
     run_dir = Path(lines[-1])
-    assert lines[0] == f"moving: {run_dir}"
+    assert lines[:2] == [
+        "target: picture point x 0.1378, y 0.1378 (as given)",
+        f"moving: {run_dir}",
+    ]
     assert "completed" in lines
     assert "outputs zeroed: yes" in lines
     assert meta(run_dir)["status"] == "completed"
@@ -79,6 +82,25 @@ def test_move_completes_and_prints_the_run_dir(service: Service) -> None:
     assert status.returncode == 0
     assert status.stdout.splitlines()[0] == "fast (board sim://): idle"
     assert f"last move: completed ({run_dir})" in status.stdout
+
+
+def test_move_without_x_and_y_sends_the_rigs_default(service: Service) -> None:
+    # by path, as the client looks the rig up the way the service does
+    result = client(service, "move", "--rig", str(service.rig), "--move-time", MOVE_TIME)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.strip().splitlines()
+    said = "target: picture point x 3.5 mm, y 3.5 mm (the rig's default move)"
+    assert lines[0] == said and lines.count(said) == 2
+    assert meta(Path(lines[-1]))["target"] == {"x_m": 3.5e-3, "y_m": 3.5e-3}
+
+
+@pytest.mark.parametrize(("given", "missing"), [("--x", "--y"), ("--y", "--x")])
+def test_move_refuses_one_coordinate_alone_before_asking_the_service(
+    tmp_path: Path, given: str, missing: str
+) -> None:
+    result = prctl("move", "--rig", "prototype", given, "1", "--socket", tmp_path / "none.sock")
+    assert result.returncode == 2
+    assert one_error_line(result).startswith(f"error: {missing}: missing while {given} is given")
 
 
 def test_status_while_moving_and_abort_ends_the_move_client_with_1(service: Service) -> None:

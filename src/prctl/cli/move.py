@@ -12,7 +12,13 @@ from prctl.cli import options
 
 
 def move(
-    rig: Annotated[str, typer.Option("--rig", help="the rig whose service to use (its name)")],
+    rig: Annotated[
+        str,
+        typer.Option(
+            "--rig",
+            help="the rig whose service to use (its name; its config gives the default move)",
+        ),
+    ],
     x: Annotated[str | None, typer.Option("--x", help=options.X_HELP)] = None,
     y: Annotated[str | None, typer.Option("--y", help=options.Y_HELP)] = None,
     mode: Annotated[

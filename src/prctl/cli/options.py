@@ -14,8 +14,8 @@ LENGTH_HELP = "a length; a bare number is in inches, or give a unit (3.5mm)"
 ANGLE_HELP = "an angle; a bare number is in radians, or give a unit (5deg)"
 TIME_HELP = "a time; a bare number is in seconds, or give a unit (1500ms)"
 SOCKET_HELP = "the service's socket (default /run/prctl/RIG.sock)"
-X_HELP = "picture point x (with --y; default the rig's [move]); " + LENGTH_HELP
-Y_HELP = "picture point y (with --x; default the rig's [move]); " + LENGTH_HELP
+X_HELP = "picture point x (with --y; without both, the rig's default move); " + LENGTH_HELP
+Y_HELP = "picture point y (with --x; without both, the rig's default move); " + LENGTH_HELP
 
 
 def length(text: str, option: str) -> float:
