@@ -9,68 +9,177 @@ from __future__ import annotations
 
 import copy
 import os
+import re
 import tomllib
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Final, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    model_validator,
+)
 
 from prctl.errors import ConfigError
-from prctl.units import to_si
+from prctl.units import shown, to_si
 
 ETC_DIR = Path("/etc/prctl")
 KT_KB_TOLERANCE = 0.05
+
+
+@dataclass(frozen=True)
+class Bound:
+    """An allowed closed range, in SI; `signed`: either sign, the range bounds the size."""
+
+    low: float
+    high: float
+    signed: bool = False
+
+    def check(self, value: float, unit: str) -> None:
+        size = abs(value) if self.signed else value
+        if not self.low <= size <= self.high:
+            number = f"{value:.6g}" if isinstance(value, float) else shown(value)
+            number += f" {unit}" if unit else ""
+            raise ValueError(f"{number} is outside {self.text(unit)}, the allowed range")
+
+    def text(self, unit: str) -> str:
+        interval = f"[{self.low:g}, {self.high:g}]{f' {unit}' if unit else ''}"
+        return f"{interval} either sign, not 0" if self.signed else interval
+
+
+#: The sane bounds of every config value, in SI (the unit each is written in follows it).
+#: Wide enough for any bench rig of this kind, narrow enough that a typo (`1e-300`, `inf`,
+#: a unit off by 10**6) is refused by `check-config` instead of failing at run time. The
+#: time bounds are the loop's: a 1-100 ms period, a move and a settle of at most 60 s
+#: (the sample buffer is sized by them before the move) and at most 10 000 start samples.
+BOUNDS: Final[dict[str, Bound]] = {
+    "length": Bound(1e-4, 10.0),  # m: l1, l2
+    "position": Bound(-10.0, 10.0),  # m: x_camera, xoa_home, xoa offset and travel
+    "radius": Bound(1e-5, 1.0),  # m: the pinion's equivalent radius
+    "angle": Bound(-100.0, 100.0),  # rad: theta offset and travel (a 10-turn pot is 63 rad)
+    "mass": Bound(1e-6, 1e3),  # kg
+    "inertia": Bound(1e-12, 1e2),  # kg*m**2
+    "resistance": Bound(1e-3, 1e4),  # ohm
+    "inductance": Bound(1e-7, 10.0),  # H
+    "torque_constant": Bound(1e-6, 1e2),  # N*m/A
+    "back_emf": Bound(1e-6, 1e2),  # V*s/rad
+    "damping": Bound(0.0, 1e2),  # N*m*s/rad
+    "friction": Bound(0.0, 1e3),  # N*m: Tc, Ts
+    "stribeck_velocity": Bound(1e-4, 1e4),  # rad/s
+    "supply": Bound(0.1, 1e3),  # V
+    "peak_current": Bound(1e-4, 1e3),  # A
+    "gear_ratio": Bound(1e-2, 1e5),  # motor turns per joint turn
+    "theta_sensor_gain": Bound(1e-6, 1e2, signed=True),  # rad/V
+    "xoa_sensor_gain": Bound(1e-9, 1.0, signed=True),  # m/V
+    "pid_gain": Bound(0.0, 1e9),  # V per rad or m (per s, times s)
+    "volts": Bound(-100.0, 100.0),  # V: the A/D and D/A ranges
+    "amp_gain": Bound(1e-2, 1e3),  # the amplifier's volts per D/A volt
+    "bits": Bound(8, 24),  # the converters' resolution
+    "channel": Bound(0, 255),
+    "period": Bound(1e-3, 0.1),  # s
+    "move_time": Bound(2e-3, 60.0),  # s
+    "settle_time": Bound(0.0, 60.0),  # s
+    "start_samples": Bound(1, 10_000),
+    "stiction_ticks": Bound(0, 1_000),
+    "max_overruns_in_row": Bound(1, 1_000),
+}
+#: a rig name becomes a directory name (the runs dir, the service's socket)
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}")
+NAME_RULE = "1 to 64 of A-Z a-z 0-9 . _ -, not starting with '.'"
+MAX_DESCRIPTION = 500
+MAX_BOARD_URL = 256
+#: tables and arrays nested deeper than this are refused (the shipped configs use 3)
+MAX_NESTING = 8
+#: a config file larger than this is refused unread (the shipped ones are under 5 KiB)
+MAX_CONFIG_BYTES = 256 * 1024
 
 
 class ConfigWarning(UserWarning):
     """A config is valid but suspicious (e.g. Kt and Kb disagree in SI)."""
 
 
-def _si(unit: str) -> Callable[[object], float]:
+def _quantity(unit: str, bound: str) -> Any:
+    """A value written with a unit convertible to `unit`, in SI within `BOUNDS[bound]`."""
+    shown_unit = "" if unit == "dimensionless" else unit
+
     def convert(value: object) -> float:
-        return to_si(value, unit)
+        si = to_si(value, unit)
+        BOUNDS[bound].check(si, shown_unit)
+        return si
 
-    return convert
+    return BeforeValidator(convert)
 
 
-def _si_pair(unit: str) -> Callable[[object], tuple[float, float]]:
+def _count(bound: str) -> Any:
+    """A whole number within `BOUNDS[bound]` (pydantic has refused fractions and inf)."""
+
+    def check(value: int) -> int:
+        BOUNDS[bound].check(value, "")
+        return value
+
+    return AfterValidator(check)
+
+
+def _pair(unit: str, bound: str) -> Any:
+    """`[low, high]`, both ends with a unit convertible to `unit`, within `BOUNDS[bound]`."""
+
     def convert(value: object) -> tuple[float, float]:
         if not isinstance(value, list | tuple) or len(value) != 2:
             raise ValueError(f'expected [low, high], e.g. ["-1 {unit}", "1 {unit}"]')
         low, high = (to_si(v, unit) for v in value)
         if not low < high:
-            raise ValueError(f"expected low < high, got {value!r}")
+            raise ValueError(f"expected low < high, got {shown(value[0])}, {shown(value[1])}")
+        for end in (low, high):
+            BOUNDS[bound].check(end, unit)
         return (low, high)
 
-    return convert
+    return BeforeValidator(convert)
 
 
-Length = Annotated[float, BeforeValidator(_si("m"))]
-PositiveLength = Annotated[float, BeforeValidator(_si("m")), Field(gt=0)]
-Mass = Annotated[float, BeforeValidator(_si("kg")), Field(gt=0)]
-Inertia = Annotated[float, BeforeValidator(_si("kg*m**2")), Field(gt=0)]
-Resistance = Annotated[float, BeforeValidator(_si("ohm")), Field(gt=0)]
-Inductance = Annotated[float, BeforeValidator(_si("H")), Field(gt=0)]
-TorqueConstant = Annotated[float, BeforeValidator(_si("N*m/A")), Field(gt=0)]
-BackEmf = Annotated[float, BeforeValidator(_si("V*s/rad")), Field(gt=0)]
-Damping = Annotated[float, BeforeValidator(_si("N*m*s/rad")), Field(ge=0)]
-Torque = Annotated[float, BeforeValidator(_si("N*m")), Field(ge=0)]
-AngularSpeed = Annotated[float, BeforeValidator(_si("rad/s")), Field(gt=0)]
-Voltage = Annotated[float, BeforeValidator(_si("V")), Field(gt=0)]
-Current = Annotated[float, BeforeValidator(_si("A")), Field(gt=0)]
-Duration = Annotated[float, BeforeValidator(_si("s")), Field(gt=0)]
-NonNegativeDuration = Annotated[float, BeforeValidator(_si("s")), Field(ge=0)]
-Angle = Annotated[float, BeforeValidator(_si("rad"))]
-AngleRange = Annotated[tuple[float, float], BeforeValidator(_si_pair("rad"))]
-LengthRange = Annotated[tuple[float, float], BeforeValidator(_si_pair("m"))]
-VoltRange = Annotated[tuple[float, float], BeforeValidator(_si_pair("V"))]
+def _name(value: str) -> str:
+    if not NAME_PATTERN.fullmatch(value):
+        raise ValueError(f"{shown(value)} is not a safe name: use {NAME_RULE}")
+    return value
 
 
-def _gain(unit: str) -> Any:
-    return BeforeValidator(_si(unit))
+def _one_line(limit: int) -> Any:
+    def check(value: str) -> str:
+        if len(value) > limit or not value.isprintable():
+            raise ValueError(f"expected one printable line of at most {limit} characters")
+        return value
+
+    return AfterValidator(check)
+
+
+Length = Annotated[float, _quantity("m", "length")]
+Position = Annotated[float, _quantity("m", "position")]
+Radius = Annotated[float, _quantity("m", "radius")]
+Mass = Annotated[float, _quantity("kg", "mass")]
+Inertia = Annotated[float, _quantity("kg*m**2", "inertia")]
+Resistance = Annotated[float, _quantity("ohm", "resistance")]
+Inductance = Annotated[float, _quantity("H", "inductance")]
+TorqueConstant = Annotated[float, _quantity("N*m/A", "torque_constant")]
+BackEmf = Annotated[float, _quantity("V*s/rad", "back_emf")]
+Damping = Annotated[float, _quantity("N*m*s/rad", "damping")]
+Friction = Annotated[float, _quantity("N*m", "friction")]
+AngularSpeed = Annotated[float, _quantity("rad/s", "stribeck_velocity")]
+Supply = Annotated[float, _quantity("V", "supply")]
+PeakCurrent = Annotated[float, _quantity("A", "peak_current")]
+Angle = Annotated[float, _quantity("rad", "angle")]
+Ratio = Annotated[float, _quantity("dimensionless", "gear_ratio")]
+AmpGain = Annotated[float, _quantity("dimensionless", "amp_gain")]
+AngleRange = Annotated[tuple[float, float], _pair("rad", "angle")]
+PositionRange = Annotated[tuple[float, float], _pair("m", "position")]
+VoltRange = Annotated[tuple[float, float], _pair("V", "volts")]
+Channel = Annotated[int, _count("channel")]
 
 
 class _Strict(BaseModel):
@@ -86,13 +195,13 @@ class Motor(_Strict):
     Kt: TorqueConstant
     Kb: BackEmf
     D: Damping
-    Tc: Torque
-    Ts: Torque
-    gear_ratio: float = Field(gt=0)
-    radius: PositiveLength | None = None
+    Tc: Friction
+    Ts: Friction
+    gear_ratio: Ratio
+    radius: Radius | None = None
     stribeck_velocity: AngularSpeed = 1.0
-    supply: Voltage = 24.0
-    peak_current: Current | None = None
+    supply: Supply = 24.0
+    peak_current: PeakCurrent | None = None
 
     @model_validator(mode="after")
     def _static_at_least_coulomb(self) -> Motor:
@@ -110,15 +219,15 @@ class Pid(_Strict):
 
 
 class ThetaPid(Pid):
-    kp: Annotated[float, _gain("V/rad"), Field(ge=0)]
-    ki: Annotated[float, _gain("V/(rad*s)"), Field(ge=0)]
-    kd: Annotated[float, _gain("V*s/rad"), Field(ge=0)]
+    kp: Annotated[float, _quantity("V/rad", "pid_gain")]
+    ki: Annotated[float, _quantity("V/(rad*s)", "pid_gain")]
+    kd: Annotated[float, _quantity("V*s/rad", "pid_gain")]
 
 
 class XoaPid(Pid):
-    kp: Annotated[float, _gain("V/m"), Field(ge=0)]
-    ki: Annotated[float, _gain("V/(m*s)"), Field(ge=0)]
-    kd: Annotated[float, _gain("V*s/m"), Field(ge=0)]
+    kp: Annotated[float, _quantity("V/m", "pid_gain")]
+    ki: Annotated[float, _quantity("V/(m*s)", "pid_gain")]
+    kd: Annotated[float, _quantity("V*s/m", "pid_gain")]
 
 
 class Axis(_Strict):
@@ -132,7 +241,7 @@ class Axis(_Strict):
 class ThetaAxis(Axis):
     """The rotation: theta = sensor_gain * volts + sensor_offset (rad)."""
 
-    sensor_gain: Annotated[float, _gain("rad/V")]
+    sensor_gain: Annotated[float, _quantity("rad/V", "theta_sensor_gain")]
     sensor_offset: Angle = 0.0
     travel: AngleRange
     pid: ThetaPid
@@ -141,9 +250,9 @@ class ThetaAxis(Axis):
 class XoaAxis(Axis):
     """The translation: xoa = sensor_gain * volts + sensor_offset (m)."""
 
-    sensor_gain: Annotated[float, _gain("m/V")]
-    sensor_offset: Length
-    travel: LengthRange
+    sensor_gain: Annotated[float, _quantity("m/V", "xoa_sensor_gain")]
+    sensor_offset: Position
+    travel: PositionRange
     pid: XoaPid
 
     @model_validator(mode="after")
@@ -156,10 +265,10 @@ class XoaAxis(Axis):
 class Geometry(_Strict):
     """Link dimensions and masses (seed Tables C.1, C.3)."""
 
-    l1: PositiveLength
-    l2: PositiveLength
-    x_camera: Length
-    xoa_home: Length
+    l1: Length
+    l2: Length
+    x_camera: Position
+    xoa_home: Position
     m1: Mass
     m2: Mass
     m3: Mass
@@ -167,28 +276,28 @@ class Geometry(_Strict):
 
 
 class Channels(_Strict):
-    ai: tuple[int, int, int, int] = (0, 1, 2, 3)
-    ao: tuple[int, int] = (0, 1)
+    ai: tuple[Channel, Channel, Channel, Channel] = (0, 1, 2, 3)
+    ao: tuple[Channel, Channel] = (0, 1)
 
 
 class Daq(_Strict):
     ai_range: VoltRange
     ao_range: VoltRange
-    ai_bits: int = Field(ge=8, le=24)
-    ao_bits: int = Field(ge=8, le=24)
+    ai_bits: Annotated[int, _count("bits")]
+    ao_bits: Annotated[int, _count("bits")]
     input_mode: Literal["single-ended", "differential"] = "single-ended"
-    amp_gain: float = Field(gt=0)
+    amp_gain: AmpGain
     channels: Channels = Channels()
 
 
 class Control(_Strict):
-    period: Duration
-    move_time: Duration
-    stiction_ticks: int = Field(ge=0)
-    start_samples: int = Field(ge=1)
-    settle_time: NonNegativeDuration
+    period: Annotated[float, _quantity("s", "period")]
+    move_time: Annotated[float, _quantity("s", "move_time")]
+    stiction_ticks: Annotated[int, _count("stiction_ticks")]
+    start_samples: Annotated[int, _count("start_samples")]
+    settle_time: Annotated[float, _quantity("s", "settle_time")]
     derivatives: Literal["backward", "analytic"] = "backward"
-    max_overruns_in_row: int = Field(default=3, ge=1)
+    max_overruns_in_row: Annotated[int, _count("max_overruns_in_row")] = 3
 
     @model_validator(mode="after")
     def _whole_ticks(self) -> Control:
@@ -199,9 +308,9 @@ class Control(_Strict):
 
 
 class RigConfig(_Strict):
-    name: str
-    description: str = ""
-    board: str = "sim://"
+    name: Annotated[str, AfterValidator(_name)]
+    description: Annotated[str, _one_line(MAX_DESCRIPTION)] = ""
+    board: Annotated[str, _one_line(MAX_BOARD_URL)] = "sim://"
     geometry: Geometry
     theta: ThetaAxis
     xoa: XoaAxis
@@ -257,13 +366,46 @@ def resolve_plant(name: str) -> Path:
 
 
 def read_toml(path: Path) -> dict[str, Any]:
+    """A config file's TOML, refused in one line if too large, malformed or too deep."""
     try:
         with path.open("rb") as fh:
-            return tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"not valid TOML: {exc}", source=str(path)) from None
+            text = fh.read(MAX_CONFIG_BYTES + 1)
     except OSError as exc:
         raise ConfigError(f"cannot read: {exc.strerror}", source=str(path)) from None
+    if len(text) > MAX_CONFIG_BYTES:
+        raise ConfigError(
+            f"larger than {MAX_CONFIG_BYTES // 1024} KiB; a rig config is a few KiB",
+            source=str(path),
+        )
+    too_deep = ConfigError(
+        f"tables or arrays nested deeper than {MAX_NESTING} levels", source=str(path)
+    )
+    try:
+        data = tomllib.loads(text.decode())
+    except UnicodeDecodeError:
+        raise ConfigError("not UTF-8 text", source=str(path)) from None
+    except RecursionError:
+        # tomllib recurses per level: a few hundred levels exhaust the stack
+        raise too_deep from None
+    except ValueError as exc:  # TOMLDecodeError, or an integer over Python's 4300 digits
+        raise ConfigError(f"not valid TOML: {exc}", source=str(path)) from None
+    if _depth(data) > MAX_NESTING:
+        raise too_deep
+    return data
+
+
+def _depth(data: object) -> int:
+    """How deeply `data`'s tables and arrays nest, walked without recursion."""
+    deepest = 0
+    stack: list[tuple[object, int]] = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, dict):
+            value = list(value.values())
+        if isinstance(value, list):
+            deepest = max(deepest, depth)
+            stack.extend((child, depth + 1) for child in value)
+    return deepest
 
 
 def _first_error(exc: ValidationError, source: str) -> ConfigError:

@@ -1,4 +1,19 @@
-"""Quantities with units in configs and on the command line, converted to SI.
+"""Quantities with units in configs, on the command line, in board URLs and the API, to SI.
+
+Every quantity text goes through one strict grammar, checked here before pint sees any of
+it: a decimal number (sign, point, exponent), then optionally a unit expression of unit
+names joined by `*` and `/`, with parentheses and small integer powers (`**2`, `^-1`):
+
+    quantity := number [unit]          number := [+-] digits [. digits] [(e|E) [+-] digits]
+    unit     := term (("*" | "/") term)*
+    term     := (NAME | "(" unit ")") [("**" | "^") [+-] digits]
+
+Nothing else is evaluated, because pint evaluates its text as arithmetic: `9**9**9 in`
+computes a number with hundreds of millions of digits (a hang), `10**3000000 in` a
+traceback. Here the text is at most `MAX_LENGTH` characters and a power at most
+`MAX_POWER`, so reading one costs microseconds; pint is handed only single unit names
+that matched the grammar, and a unit expression's SI factor is cached. Results must be
+finite (`1e309 in` is refused).
 
 pint's registry takes most of a second to build, so it is made on first use: `prctl
 --help` never pays for it. Inside prctl every number is SI; a unit is never guessed.
@@ -8,12 +23,128 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from typing import TYPE_CHECKING
 
 from prctl.errors import ConfigError
 
 if TYPE_CHECKING:
     import pint
+
+#: longest quantity text read (the longest shipped one, `8.3711e-5 ozf*in*s**2`, is 21)
+MAX_LENGTH = 64
+#: largest |power| a unit may be raised to (`s**2` in a moment of inertia)
+MAX_POWER = 4
+#: deepest parentheses in a unit expression (`ozf*in/(rad/s)` needs one level)
+MAX_DEPTH = 3
+#: characters of a refused text quoted in its error line
+_QUOTED = 40
+
+_NUMBER = re.compile(r" *([+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?) *")
+# a unit name is a word that starts with a letter (so `µm` and `Ω` too), never a digit;
+# the only white space is the space (no tabs or line breaks in a one-line value)
+_TOKEN = re.compile(r" *(?:(?P<name>[^\W\d_]\w*)|(?P<op>\*\*|[*/^()])|(?P<int>[+-]?[0-9]+)) *")
+
+#: a unit expression reduced to its names and their total powers, in order of appearance
+Factors = tuple[tuple[str, int], ...]
+
+
+def shown(value: object) -> str:
+    """`value` quoted for an error line, cut short so a 64 KiB input stays one short line."""
+    if isinstance(value, list | dict | tuple):
+        return f"a {type(value).__name__}"
+    text = repr(value[: _QUOTED + 1]) if isinstance(value, str) else repr(value)
+    if len(text) > _QUOTED:
+        return f"{text[:_QUOTED]}... ({len(str(value))} characters)"
+    return text
+
+
+class GrammarError(ValueError):
+    """Why a text is not a quantity (without the text: the caller quotes it)."""
+
+
+def parse_quantity(text: str) -> tuple[float, Factors | None]:
+    """The number and the unit expression of `text`; `None` for a bare number.
+
+    Pure text work, no pint: raises `ValueError` with a one-line reason.
+    """
+    if len(text) > MAX_LENGTH:
+        raise GrammarError(f"longer than {MAX_LENGTH} characters")
+    number = _NUMBER.match(text)
+    if number is None:
+        raise GrammarError("it does not start with a decimal number")
+    value = float(number.group(1))
+    if not math.isfinite(value):
+        raise GrammarError("the number is not finite")
+    rest = text[number.end() :]
+    if not rest:
+        return value, None
+    tokens = _tokens(rest)
+    if tokens[0][0] == "op":
+        raise GrammarError(f"{tokens[0][1]!r} after the number: no arithmetic is read, only a unit")
+    factors, end = _unit(tokens, 0, 0)
+    if end != len(tokens):
+        kind, token = tokens[end]
+        raise GrammarError(
+            f"unexpected {token!r} after a unit"
+            + ("; join unit names with * or /" if kind in ("name", "(") else "")
+        )
+    return value, tuple(factors.items())
+
+
+def _tokens(text: str) -> list[tuple[str, str]]:
+    tokens: list[tuple[str, str]] = []
+    pos = 0
+    while pos < len(text):
+        match = _TOKEN.match(text, pos)
+        if match is None or match.end() == pos:
+            raise GrammarError(
+                f"unexpected {text[pos]!r}: only a number then unit names with *, /, "
+                f"(), and powers ** or ^ up to {MAX_POWER} are read"
+            )
+        kind = match.lastgroup or ""
+        token = match.group(kind)
+        tokens.append((token if kind == "op" and token in "()" else kind, token))
+        pos = match.end()
+    return tokens
+
+
+def _unit(tokens: list[tuple[str, str]], at: int, depth: int) -> tuple[dict[str, int], int]:
+    """`unit` from token `at`: its factors and the index after it."""
+    factors, at = _term(tokens, at, depth)
+    while at < len(tokens) and tokens[at][1] in ("*", "/"):
+        sign = 1 if tokens[at][1] == "*" else -1
+        more, at = _term(tokens, at + 1, depth)
+        for name, power in more.items():
+            factors[name] = factors.get(name, 0) + sign * power
+    # `m/m` cancels: pint itself trips over a unit raised to 0
+    return {name: power for name, power in factors.items() if power}, at
+
+
+def _term(tokens: list[tuple[str, str]], at: int, depth: int) -> tuple[dict[str, int], int]:
+    if at >= len(tokens):
+        raise GrammarError("a unit expression ends where a unit name is expected")
+    kind, token = tokens[at]
+    if kind == "name":
+        factors, at = {token: 1}, at + 1
+    elif kind == "(":
+        if depth >= MAX_DEPTH:
+            raise GrammarError(f"parentheses nested deeper than {MAX_DEPTH}")
+        factors, at = _unit(tokens, at + 1, depth + 1)
+        if at >= len(tokens) or tokens[at][0] != ")":
+            raise GrammarError("a '(' is not closed")
+        at += 1
+    else:
+        raise GrammarError(f"unexpected {token!r} where a unit name is expected")
+    if at < len(tokens) and tokens[at][1] in ("**", "^"):
+        if at + 1 >= len(tokens) or tokens[at + 1][0] != "int":
+            raise GrammarError("a power must be a whole number, e.g. s**2")
+        power = int(tokens[at + 1][1])
+        if abs(power) > MAX_POWER:
+            raise GrammarError(f"power {power} is outside -{MAX_POWER}..{MAX_POWER}")
+        factors = {name: p * power for name, p in factors.items()}
+        at += 2
+    return factors, at
 
 
 @functools.cache
@@ -23,69 +154,123 @@ def registry() -> pint.UnitRegistry[float]:
     return pint.UnitRegistry()
 
 
-@functools.cache
-def _dimensionality(unit: str) -> object:
-    return registry().Quantity(1.0, unit).dimensionality
+@functools.lru_cache(maxsize=1024)
+def _si_factor(factors: Factors) -> tuple[float, object]:
+    """The SI value of one of `factors`' unit, and its dimensionality.
+
+    Each name reaches pint alone; pint never sees an operator or a number from the text.
+    """
+    ureg = registry()
+    unit = ureg.dimensionless
+    for name, power in factors:
+        try:
+            named = ureg.Unit(name)
+        except Exception:
+            raise GrammarError(f"unknown unit {name!r}") from None
+        if ureg.Quantity(0.0, named).to_base_units().magnitude != 0:
+            # degC, degF: an offset scale is not a factor, and cannot be multiplied
+            raise GrammarError(f"{name!r} is an offset scale; use kelvin or delta_{name}")
+        unit = unit * named**power
+    base = ureg.Quantity(1.0, unit).to_base_units()
+    return float(base.magnitude), base.dimensionality
+
+
+def _target(unit: str) -> tuple[float, object]:
+    """An SI (or thesis) unit written in prctl's code, read by the same grammar."""
+    _, factors = parse_quantity(f"1 {unit}")
+    return _si_factor(factors or ())
 
 
 def to_si(value: object, unit: str, *, key: str | None = None, source: str | None = None) -> float:
-    """Parse `value` (a string such as "8.3711e-5 ozf*in*s**2") and return it in SI.
+    """Read `value` (a string such as "8.3711e-5 ozf*in*s**2") and return it in SI.
 
-    `unit` is an SI unit of the expected dimension, e.g. "kg*m**2". A bare number is
-    accepted only where `unit` is dimensionless: anything else must say its unit.
+    `unit` is an SI unit of the expected dimension, e.g. "kg*m**2". A bare number (a TOML
+    number, or a string without a unit) is accepted only where `unit` is dimensionless:
+    anything else must say its unit.
     """
-    ureg = registry()
-    if isinstance(value, bool):
-        raise ConfigError(f"expected a quantity in {unit}, got {value!r}", key=key, source=source)
-    if isinstance(value, int | float):
-        if _dimensionality(unit) == ureg.dimensionless.dimensionality:
-            return _finite(float(value), value, key, source)
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
         raise ConfigError(
-            f'{value!r} has no unit; write it with its unit, e.g. "{value} {unit}"',
+            f'expected a quantity string such as "1.5 {unit}", got {shown(value)}',
             key=key,
             source=source,
         )
     if not isinstance(value, str):
-        raise ConfigError(f"expected a quantity string, got {value!r}", key=key, source=source)
+        return _convert(_number(value, key, source), None, value, unit, key, source)
+    number, factors = _read(value, unit, key, source)
+    return _convert(number, factors, value, unit, key, source)
+
+
+def cli_quantity(text: str, *, bare_unit: str, si_unit: str, option: str) -> float:
+    """A command-line, URL or API value: bare numbers are in `bare_unit` (in, rad, s)."""
+    number, factors = _read(text, bare_unit, option, None)
+    if factors is None:
+        _, factors = parse_quantity(f"1 {bare_unit}")
+    return _convert(number, factors, text, si_unit, option, None)
+
+
+def _read(
+    text: str, example_unit: str, key: str | None, source: str | None
+) -> tuple[float, Factors | None]:
     try:
-        q: pint.Quantity[float] = ureg.Quantity(value)
-    except Exception as exc:
-        # pint evaluates the text as an expression: "u/0", "*" or an unclosed bracket
-        # raise ZeroDivisionError, AssertionError or tokenize.TokenError, and none of
-        # them may escape as a crash (the service parses request fields with this).
+        return parse_quantity(text)
+    except GrammarError as exc:
         raise ConfigError(
-            f'cannot read {value!r} as a quantity ({exc}); write e.g. "1.5 {unit}"',
+            f'cannot read {shown(text)} as a quantity: {exc}; write e.g. "1.5 {example_unit}"',
             key=key,
             source=source,
         ) from None
-    if q.dimensionality != _dimensionality(unit):
+
+
+def _convert(
+    number: float,
+    factors: Factors | None,
+    value: object,
+    unit: str,
+    key: str | None,
+    source: str | None,
+) -> float:
+    """`number` of the unit `factors` in SI `unit`, if the dimensions agree."""
+    factor, dimensionality = _target(unit)
+    if factors is None:
+        if dimensionality != _target("dimensionless")[1]:
+            raise ConfigError(
+                f'{shown(value)} has no unit; write it with its unit, e.g. "{value} {unit}"',
+                key=key,
+                source=source,
+            )
+        factors = ()
+    try:
+        given, given_dimensionality = _si_factor(factors)
+    except GrammarError as exc:
         raise ConfigError(
-            f"{value!r} has the wrong dimension: expected something convertible to {unit}",
+            f'cannot read {shown(value)} as a quantity: {exc}; write e.g. "1.5 {unit}"',
+            key=key,
+            source=source,
+        ) from None
+    if given_dimensionality != dimensionality:
+        raise ConfigError(
+            f"{shown(value)} has the wrong dimension: expected something convertible to {unit}",
             key=key,
             source=source,
         )
-    return _finite(float(q.to(unit).magnitude), value, key, source)
+    return _finite(number * given / factor, value, key, source)
+
+
+def _number(value: int | float, key: str | None, source: str | None) -> float:
+    try:
+        return float(value)
+    except OverflowError:  # a TOML integer of hundreds of digits
+        raise ConfigError(
+            f"{shown(value)} is not a finite quantity", key=key, source=source
+        ) from None
 
 
 def _finite(si: float, value: object, key: str | None, source: str | None) -> float:
     if not math.isfinite(si):
-        raise ConfigError(f"{value!r} is not a finite quantity", key=key, source=source)
+        raise ConfigError(f"{shown(value)} is not a finite quantity", key=key, source=source)
     return si
 
 
 def from_si(value: float, unit: str) -> float:
     """Express an SI value in `unit` (for the legacy files and the thesis's tables)."""
-    ureg = registry()
-    base = ureg.Quantity(1.0, unit).to_base_units()
-    return value / float(base.magnitude)
-
-
-def cli_quantity(text: str, *, bare_unit: str, si_unit: str, option: str) -> float:
-    """A command-line value: bare numbers are in `bare_unit` (inches, radians, seconds)."""
-    try:
-        number = float(text)
-    except ValueError:
-        return to_si(text, si_unit, key=option)
-    if not math.isfinite(number):
-        raise ConfigError(f"{text!r} is not a finite quantity", key=option)
-    return to_si(f"{number!r} {bare_unit}", si_unit, key=option)
+    return value / _target(unit)[0]

@@ -25,7 +25,10 @@ def test_bare_numbers_are_inches_and_seconds_units_are_converted() -> None:
 @pytest.mark.parametrize(
     ("fields", "message"),
     [
-        ({"x": "inf"}, "x: 'inf' is not a finite quantity"),
+        ({"x": "inf"}, "x: cannot read 'inf' as a quantity"),
+        ({"x": "9**9**9 in"}, "x: cannot read '9**9**9 in' as a quantity: '**' after the number"),
+        ({"x": "10**1000000 in"}, "x: cannot read '10**1000000 in' as a quantity: '**'"),
+        ({"x": "1e309 in"}, "x: cannot read '1e309 in' as a quantity: the number is not finite"),
         ({"y": "3 V"}, "y: '3 V' has the wrong dimension"),
         ({"move_time": "-1"}, "move_time: '-1' is outside"),
         ({"move_time": f"{MAX_MOVE_TIME_S + 1} s"}, "move_time: '61.0 s' is outside (0, 60 s]"),

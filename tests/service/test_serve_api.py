@@ -88,6 +88,7 @@ def test_abort_mid_move_stops_it_and_zeroes_the_outputs(service: Service) -> Non
         ({"y": "2"}, "out of reach"),
         ({"x": "1 s"}, "x: '1 s' has the wrong dimension"),
         ({"x": "u/0"}, "x: cannot read"),
+        ({"x": "9**9**9 in"}, "x: cannot read '9**9**9 in' as a quantity: '**' after the number"),
         ({"move_time": "100 s"}, "move_time: '100 s' is outside"),
         ({"move_time": "0.015 s"}, "not a whole number"),
         ({"mode": "bang-bang"}, "mode"),

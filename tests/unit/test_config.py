@@ -77,11 +77,23 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
     ("old", "new", "message"),
     [
         ('R = "23.25 ohm"', 'R = "23.25 s"', r"theta\.motor\.R: .*wrong dimension.*ohm"),
-        ('R = "23.25 ohm"', 'R = "-3 ohm"', r"theta\.motor\.R: .*greater than 0"),
+        (
+            'R = "23.25 ohm"',
+            'R = "-3 ohm"',
+            r"theta\.motor\.R: -3 ohm is outside \[0.001, 10000\] ohm",
+        ),
         ('R = "23.25 ohm"', "R = 23.25", r"theta\.motor\.R: .*no unit"),
         ('R = "23.25 ohm"', 'R = "23.25 ohmz"', r"theta\.motor\.R: cannot read"),
-        ("gear_ratio = 420.3", "gear_ratio = 0", r"theta\.motor\.gear_ratio: .*greater than 0"),
-        ('J = "8.3711e-5 ozf*in*s**2"', 'J = "0 ozf*in*s**2"', r"theta\.motor\.J: .*greater"),
+        (
+            "gear_ratio = 420.3",
+            "gear_ratio = 0",
+            r"gear_ratio: 0 is outside \[0.01, 100000\], the allowed range$",
+        ),
+        (
+            'J = "8.3711e-5 ozf*in*s**2"',
+            'J = "0 ozf*in*s**2"',
+            r"theta\.motor\.J: 0 kg\*m\*\*2 is outside",
+        ),
         ('l1 = "1.77165 in"', 'l1 = "1.77165 in"\nl9 = "1 in"', r"geometry\.l9: unknown key"),
         ('l2 = "0.88 in"\n', "", r"geometry\.l2: missing"),
         ('move_time = "3.6 s"', 'move_time = "3.605 s"', r"control: move_time must be a whole"),

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Protocol, cast
 from urllib.parse import parse_qsl, urlsplit
 
 from prctl.errors import BoardUrlError
+from prctl.units import shown
 
 if TYPE_CHECKING:
     from prctl.boards.base import Board
@@ -51,24 +52,24 @@ def parse_board_url(text: str) -> BoardUrl:
     """Split a board URL, refusing unknown schemes and options with the expected form."""
     known = ", ".join(f"{s}://" for s in BACKENDS)
     if "://" not in text:
-        raise BoardUrlError(f"board URL {text!r} has no scheme; expected one of {known}")
+        raise BoardUrlError(f"board URL {shown(text)} has no scheme; expected one of {known}")
     parts = urlsplit(text)
     scheme = parts.scheme.lower()
     if scheme not in BACKENDS:
         raise BoardUrlError(
-            f"board URL {text!r}: unknown scheme {scheme!r}; expected one of {known}"
+            f"board URL {shown(text)}: unknown scheme {shown(scheme)}; expected one of {known}"
         )
     pairs = parse_qsl(parts.query, keep_blank_values=True, strict_parsing=False)
     options: dict[str, str] = {}
     for key, value in pairs:
         if key in options:
-            raise BoardUrlError(f"board URL {text!r}: option {key!r} given twice")
+            raise BoardUrlError(f"board URL {shown(text)}: option {shown(key)} given twice")
         options[key] = value
     backend = _backend(scheme)
     unknown = sorted(set(options) - backend.OPTIONS)
     if unknown:
         raise BoardUrlError(
-            f"board URL {text!r}: unknown option {unknown[0]!r}; expected {backend.FORM}"
+            f"board URL {shown(text)}: unknown option {shown(unknown[0])}; expected {backend.FORM}"
         )
     return BoardUrl(text=text, scheme=scheme, path=parts.netloc + parts.path, options=options)
 

@@ -26,6 +26,7 @@ FORM = (
 OPTIONS = frozenset({"baud", "timeout", "watchdog"})
 
 DEFAULT_BAUD = 1_000_000
+MAX_BAUD_DIGITS = 8
 DEFAULT_TIMEOUT = "3ms"
 DEFAULT_WATCHDOG = "50ms"
 MAX_TIMEOUT_S = 1.0
@@ -50,7 +51,8 @@ def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
     opts = url.options
     period = rig.control.period
     baud_text = opts.get("baud", str(DEFAULT_BAUD))
-    if not baud_text.isdigit() or int(baud_text) == 0:
+    # the length first: int() of thousands of digits is slow, then refused by Python
+    if not (baud_text.isdigit() and len(baud_text) <= MAX_BAUD_DIGITS and int(baud_text) > 0):
         raise _error(url, f"baud must be a whole number of bits per second, got {baud_text!r}")
     timeout = _seconds(url, "timeout", opts.get("timeout", DEFAULT_TIMEOUT))
     if not 0 < timeout <= MAX_TIMEOUT_S:

@@ -10,6 +10,7 @@ from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig, with_plant
 from prctl.errors import BoardUrlError, ConfigError
 from prctl.planner import Pose
+from prctl.units import shown
 
 FaultKind = Literal["ai-error", "ao-error", "stuck-pot", "runaway", "stall"]
 FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
@@ -20,6 +21,10 @@ FORM = (
     "xoa in (the joint, default home), at s after the board opens (default 0)"
 )
 OPTIONS = frozenset({"seed", "noise", "plant", "theta", "xoa", "fault", "at"})
+#: the potentiometers span +-5 V: noise beyond a volt is no reading at all (and 1e308
+#: would overflow the A/D's conversion)
+MAX_NOISE_V = 1.0
+MAX_SEED = 2**64 - 1
 
 
 @dataclass(frozen=True)
@@ -40,13 +45,13 @@ class SimOptions:
 def parse_sim_options(url: BoardUrl, rig: RigConfig) -> SimOptions:
     """The options of a `sim://` URL; anything wrong is one `BoardUrlError` line."""
     if url.path:
-        raise _error(url, f"sim:// takes no path, got {url.path!r}")
+        raise _error(url, f"sim:// takes no path, got {shown(url.path)}")
     require_values(url, FORM)
     opts = url.options
     seed = _seed(url, opts.get("seed", "0"))
     noise = _quantity(url, "noise", opts.get("noise", "0"), "V", "V")
-    if noise < 0:
-        raise _error(url, f"noise must be at least 0 V, got {opts['noise']!r}")
+    if not 0 <= noise <= MAX_NOISE_V:
+        raise _error(url, f"noise must be from 0 to {MAX_NOISE_V:g} V, got {shown(opts['noise'])}")
     plant = rig
     if "plant" in opts:
         try:
@@ -81,21 +86,18 @@ def _fault(url: BoardUrl, opts: dict[str, str]) -> Fault | None:
         return None
     kind = opts["fault"]
     if kind not in FAULT_KINDS:
-        raise _error(url, f"unknown fault {kind!r}")
+        raise _error(url, f"unknown fault {shown(kind)}")
     at = _quantity(url, "at", opts.get("at", "0"), "s", "s")
     if at < 0:
-        raise _error(url, f"at must be at least 0 s, got {opts['at']!r}")
+        raise _error(url, f"at must be at least 0 s, got {shown(opts['at'])}")
     return Fault(kind=cast(FaultKind, kind), at=at)
 
 
 def _seed(url: BoardUrl, text: str) -> int:
-    try:
-        seed = int(text)
-    except ValueError:
-        raise _error(url, f"seed must be a whole number, got {text!r}") from None
-    if seed < 0:
-        raise _error(url, f"seed must be at least 0, got {text!r}")
-    return seed
+    # digits and length first: int() of thousands of digits is refused by Python itself
+    if not (text.isdigit() and len(text) <= len(str(MAX_SEED)) and int(text) <= MAX_SEED):
+        raise _error(url, f"seed must be a whole number from 0 to {MAX_SEED}, got {shown(text)}")
+    return int(text)
 
 
 def _quantity(url: BoardUrl, key: str, text: str, bare_unit: str, si_unit: str) -> float:

@@ -2,22 +2,20 @@
 
 from __future__ import annotations
 
-import math
-
 from prctl.boards.registry import BoardUrl
 from prctl.errors import BoardUrlError, ConfigError
-from prctl.units import cli_quantity
+from prctl.units import cli_quantity, shown
 
 
 def option_error(url: BoardUrl, message: str, form: str) -> BoardUrlError:
-    return BoardUrlError(f"board URL {url.text!r}: {message}; expected {form}")
+    return BoardUrlError(f"board URL {shown(url.text)}: {message}; expected {form}")
 
 
 def require_values(url: BoardUrl, form: str) -> None:
     """Refuse an option given without a value (`?seed=`)."""
     for key, text in url.options.items():
         if not text:
-            raise option_error(url, f"option {key!r} has no value", form)
+            raise option_error(url, f"option {shown(key)} has no value", form)
 
 
 def quantity(
@@ -25,9 +23,6 @@ def quantity(
 ) -> float:
     """A finite option value in SI; a bare number is in `bare_unit`."""
     try:
-        value = cli_quantity(text, bare_unit=bare_unit, si_unit=si_unit, option=key)
+        return cli_quantity(text, bare_unit=bare_unit, si_unit=si_unit, option=key)
     except ConfigError as exc:
         raise option_error(url, str(exc), form) from None
-    if not math.isfinite(value):
-        raise option_error(url, f"{key} must be a finite number, got {text!r}", form)
-    return value

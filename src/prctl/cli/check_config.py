@@ -3,11 +3,27 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from prctl.cli import options
+
+if TYPE_CHECKING:
+    from prctl.config import RigConfig
+
+
+def _check_board(config: RigConfig) -> None:
+    """Refuse the rig's board URL as `run` would, short of opening the board."""
+    from prctl.boards.registry import parse_board_url
+    from prctl.boards.serial_options import parse_serial_options
+    from prctl.boards.sim_options import parse_sim_options
+
+    url = parse_board_url(config.board)
+    if url.scheme == "sim":
+        parse_sim_options(url, config)
+    elif url.scheme == "serial":
+        parse_serial_options(url, config)
 
 
 def check_config(
@@ -25,6 +41,7 @@ def check_config(
     from prctl.derived import derive
 
     config = options.rig(rig)
+    _check_board(config)
     if plant is not None:
         config = with_plant(config, plant)
     axes = {name: derive(getattr(config, name).motor) for name in ("theta", "xoa")}

@@ -18,6 +18,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
+from prctl.units import MAX_LENGTH
+
 MAX_REQUEST = 64 * 1024
 
 
@@ -27,11 +29,12 @@ class _Request(BaseModel):
 
 class MoveRequest(_Request):
     op: Literal["move"]
-    #: quantities as on the command line: bare lengths in inches, or with a unit
-    x: str = Field(min_length=1, max_length=64)
-    y: str = Field(min_length=1, max_length=64)
+    #: quantities as on the command line: bare lengths in inches, or with a unit; their
+    #: type and length are checked here, before the handler reads any unit
+    x: str = Field(min_length=1, max_length=MAX_LENGTH)
+    y: str = Field(min_length=1, max_length=MAX_LENGTH)
     mode: Literal["feedforward", "pid"] = "feedforward"
-    move_time: str | None = Field(default=None, min_length=1, max_length=64)
+    move_time: str | None = Field(default=None, min_length=1, max_length=MAX_LENGTH)
 
 
 class StatusRequest(_Request):
