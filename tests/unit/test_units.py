@@ -171,8 +171,9 @@ def test_the_grammar_agrees_with_pint_on_what_it_reads(number: float, unit: str)
     text = f"{number!r} {unit}"
     assume(len(text) <= MAX_LENGTH)
     expected = registry().Quantity(number, registry().parse_units(unit)).to_base_units()
-    assume(all(abs(power) <= 4 for _, power in expected.unit_items()))
-    symbols = [f"{registry().get_symbol(name)}**{int(p)}" for name, p in expected.unit_items()]
+    powers = {name: round(p.real) for name, p in expected.unit_items()}
+    assume(all(abs(power) <= 4 for power in powers.values()))
+    symbols = [f"{registry().get_symbol(name)}**{p}" for name, p in powers.items()]
     si_unit = "*".join(symbols) or "dimensionless"
     assert to_si(text, si_unit) == pytest.approx(expected.magnitude, rel=1e-9)
 
