@@ -99,7 +99,10 @@ MAX_BOARD_URL = 256
 #: tables and arrays nested deeper than this are refused (the shipped configs use 3)
 MAX_NESTING = 8
 #: a config file larger than this is refused unread (the shipped ones are under 5 KiB)
-MAX_CONFIG_BYTES = 256 * 1024
+MAX_CONFIG_BYTES = 64 * 1024
+#: tomllib's dotted keys cost the square of their depth (`[a.a.a…]`, 30 000 deep, takes
+#: seconds): a line is capped before tomllib sees it
+MAX_LINE = 1024
 
 
 class ConfigWarning(UserWarning):
@@ -377,6 +380,11 @@ def read_toml(path: Path) -> dict[str, Any]:
             f"larger than {MAX_CONFIG_BYTES // 1024} KiB; a rig config is a few KiB",
             source=str(path),
         )
+    longest = max(len(line) for line in text.splitlines() or [b""])
+    if longest > MAX_LINE:
+        raise ConfigError(
+            f"a line of {longest} characters; lines are at most {MAX_LINE}", source=str(path)
+        )
     too_deep = ConfigError(
         f"tables or arrays nested deeper than {MAX_NESTING} levels", source=str(path)
     )
@@ -387,7 +395,7 @@ def read_toml(path: Path) -> dict[str, Any]:
     except RecursionError:
         # tomllib recurses per level: a few hundred levels exhaust the stack
         raise too_deep from None
-    except ValueError as exc:  # TOMLDecodeError, or an integer over Python's 4300 digits
+    except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"not valid TOML: {exc}", source=str(path)) from None
     if _depth(data) > MAX_NESTING:
         raise too_deep
