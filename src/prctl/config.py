@@ -48,11 +48,11 @@ class Bound:
         if not self.low <= size <= self.high:
             number = f"{value:.6g}" if isinstance(value, float) else shown(value)
             number += f" {unit}" if unit else ""
-            raise ValueError(f"{number} is outside {self.text(unit)}, the allowed range")
+            raise ValueError(f"{number} is outside the allowed range {self.text(unit)}")
 
     def text(self, unit: str) -> str:
         interval = f"[{self.low:g}, {self.high:g}]{f' {unit}' if unit else ''}"
-        return f"{interval} either sign, not 0" if self.signed else interval
+        return f"{interval} in size, either sign" if self.signed else interval
 
 
 #: The sane bounds of every config value, in SI (the unit each is written in follows it).

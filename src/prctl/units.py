@@ -66,7 +66,7 @@ class GrammarError(ValueError):
 def parse_quantity(text: str) -> tuple[float, Factors | None]:
     """The number and the unit expression of `text`; `None` for a bare number.
 
-    Pure text work, no pint: raises `ValueError` with a one-line reason.
+    Pure text work, no pint: raises `GrammarError` (a `ValueError`) with a one-line reason.
     """
     if len(text) > MAX_LENGTH:
         raise GrammarError(f"longer than {MAX_LENGTH} characters")

@@ -80,14 +80,14 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
         (
             'R = "23.25 ohm"',
             'R = "-3 ohm"',
-            r"theta\.motor\.R: -3 ohm is outside \[0.001, 10000\] ohm",
+            r"theta\.motor\.R: -3 ohm is outside the allowed range \[0.001, 10000\] ohm",
         ),
         ('R = "23.25 ohm"', "R = 23.25", r"theta\.motor\.R: .*no unit"),
         ('R = "23.25 ohm"', 'R = "23.25 ohmz"', r"theta\.motor\.R: cannot read"),
         (
             "gear_ratio = 420.3",
             "gear_ratio = 0",
-            r"gear_ratio: 0 is outside \[0.01, 100000\], the allowed range$",
+            r"gear_ratio: 0 is outside the allowed range \[0.01, 100000\]$",
         ),
         (
             'J = "8.3711e-5 ozf*in*s**2"',

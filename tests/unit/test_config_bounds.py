@@ -49,28 +49,44 @@ def _refusal(path: Path) -> str:
 CASES = [
     ("gear_ratio = 420.3", "gear_ratio = inf", r"theta\.motor\.gear_ratio: inf is not a finite"),
     ("gear_ratio = 420.3", "gear_ratio = nan", r"theta\.motor\.gear_ratio: nan is not a finite"),
-    ("gear_ratio = 420.3", "gear_ratio = 1e6", r"gear_ratio: 1e\+06 is outside \[0.01, 100000\]"),
+    (
+        "gear_ratio = 420.3",
+        "gear_ratio = 1e6",
+        r"gear_ratio: 1e\+06 is outside the allowed range \[0.01, 100000\]",
+    ),
     ("gear_ratio = 420.3", "gear_ratio = " + "9" * 400, r"gear_ratio: 9999.* is not a finite"),
-    ("amp_gain = 2.0", "amp_gain = 1e-300", r"daq\.amp_gain: 1e-300 is outside \[0.01, 1000\]"),
+    (
+        "amp_gain = 2.0",
+        "amp_gain = 1e-300",
+        r"daq\.amp_gain: 1e-300 is outside the allowed range \[0.01, 1000\]",
+    ),
     ('sensor_gain = "0.2301 rad/V"', "sensor_gain = 0", r"theta\.sensor_gain: 0 has no unit"),
     (
         'sensor_gain = "0.2301 rad/V"',
         'sensor_gain = "0 rad/V"',
-        r"theta\.sensor_gain: 0 rad/V is outside \[1e-06, 100\] rad/V either sign, not 0",
+        r"sensor_gain: 0 rad/V is outside the allowed range \[1e-06, 100\] rad/V in size, either",
     ),
     ('sensor_gain = "0.0655 in/V"', 'sensor_gain = "-0.0655 in/V"', None),  # a reversed pot
     (
         'period = "10 ms"',
         'period = "1 ns"',
-        r"control\.period: 1e-09 s is outside \[0.001, 0.1\] s",
+        r"control\.period: 1e-09 s is outside the allowed range \[0.001, 0.1\] s",
     ),
     ('period = "10 ms"', 'period = "1 s"', r"control\.period: 1 s is outside"),
-    ('move_time = "3.6 s"', 'move_time = "1e9 s"', r"move_time: 1e\+09 s is outside \[0.002, 60\]"),
-    ('settle_time = "1 s"', 'settle_time = "61 s"', r"settle_time: 61 s is outside \[0, 60\] s"),
+    (
+        'move_time = "3.6 s"',
+        'move_time = "1e9 s"',
+        r"move_time: 1e\+09 s is outside the allowed range \[0.002, 60\]",
+    ),
+    (
+        'settle_time = "1 s"',
+        'settle_time = "61 s"',
+        r"settle_time: 61 s is outside the allowed range \[0, 60\] s",
+    ),
     (
         "start_samples = 2500",
         "start_samples = 1e10",
-        r"control\.start_samples: 10000000000 is outside \[1, 10000\]",
+        r"control\.start_samples: 10000000000 is outside the allowed range \[1, 10000\]",
     ),
     ("start_samples = 2500", "start_samples = 2.5", r"control\.start_samples: .*fractional"),
     ("start_samples = 2500", "start_samples = inf", r"control\.start_samples: .*finite"),
@@ -78,7 +94,7 @@ CASES = [
     ('R = "23.25 ohm"', 'R = "1e400 ohm"', r"theta\.motor\.R: cannot read .* not finite"),
     ('R = "23.25 ohm"', 'R = "1e-300 ohm"', r"theta\.motor\.R: 1e-300 ohm is outside"),
     ('J = "8.3711e-5 ozf*in*s**2"', 'J = "9**9**9 ozf"', r"theta\.motor\.J: cannot read"),
-    ("ai_bits = 12", "ai_bits = 64", r"daq\.ai_bits: 64 is outside \[8, 24\]"),
+    ("ai_bits = 12", "ai_bits = 64", r"daq\.ai_bits: 64 is outside the allowed range \[8, 24\]"),
     ("ai = [0, 1, 2, 3]", "ai = [0, 1, 2, 99999]", r"daq\.channels\.ai\.3: 99999 is outside"),
     (
         'travel = ["-1.0 rad", "1.0 rad"]',
