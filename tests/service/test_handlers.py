@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
+from prctl import units
 from prctl.service.handlers import MAX_MOVE_TIME_S, parse_move
-from prctl.service.protocol import MoveRequest, RequestError
+from prctl.service.protocol import MoveRequest, RequestError, parse_request
+from prctl.units import MAX_LENGTH
 
 IN = 0.0254
 
@@ -39,3 +43,33 @@ def test_bad_values_are_one_line_bad_requests(fields: dict[str, str], message: s
         parse_move(request(**fields))
     assert info.value.code == "bad-request"
     assert info.value.message.startswith(message)
+
+
+@pytest.mark.parametrize(
+    ("x", "message"),
+    [
+        ("1" * (MAX_LENGTH + 1), f"move.x: String should have at most {MAX_LENGTH} characters"),
+        (9, "move.x: Input should be a valid string"),
+        ([1], "move.x: Input should be a valid string"),
+    ],
+)
+def test_the_request_s_shape_is_refused_before_any_unit_is_read(
+    x: object, message: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def no_units() -> None:
+        raise AssertionError("a unit was read before the shape was checked")
+
+    monkeypatch.setattr(units, "registry", no_units)
+    monkeypatch.setattr(units, "parse_quantity", no_units)
+    line = json.dumps({"op": "move", "x": x, "y": "0.1378"}).encode()
+    with pytest.raises(RequestError) as info:
+        parse_request(line)
+    assert (info.value.code, info.value.message) == ("bad-request", message)
+
+
+def test_a_quantity_of_the_longest_length_reaches_the_grammar() -> None:
+    x = "0.1378" + " " * (MAX_LENGTH - 9) + "in"
+    assert len(x) < MAX_LENGTH
+    request = parse_request(json.dumps({"op": "move", "x": x, "y": "0.1378"}).encode())
+    assert isinstance(request, MoveRequest)
+    assert parse_move(request)[0].x_m == pytest.approx(0.1378 * IN)
