@@ -57,6 +57,13 @@ def test_no_match_or_several_is_refused_listing_the_devices(url: str, says: str)
     assert refused.value.exit_code == 2
 
 
+@pytest.mark.parametrize("index", ["x", "-1", "1.5", "9" * 5000])
+def test_an_index_that_is_no_device_number_is_one_short_line(index: str) -> None:
+    with pytest.raises(BoardUrlError, match=r"is not a device number from 0") as refused:
+        select_device(parse_board_url(f"uldaq://?index={index}"), THREE)
+    assert len(str(refused.value)) < 200
+
+
 def test_an_empty_inventory_says_to_plug_the_board_in() -> None:
     with pytest.raises(BoardOpenError, match=r"^uldaq://: no MCC device found; plug it in"):
         select_device(parse_board_url("uldaq://"), [])

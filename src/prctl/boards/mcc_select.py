@@ -14,9 +14,12 @@ from dataclasses import dataclass
 from prctl.boards.mcc_errors import UDEV_HINT
 from prctl.boards.registry import BoardUrl
 from prctl.errors import BoardOpenError, BoardUrlError
+from prctl.units import shown
 
 #: What libuldaq reports as the serial of a device it may not open (no udev rule).
 NO_PERMISSION_SERIAL = "NO PERMISSION"
+#: far more devices than a USB bus holds
+MAX_INDEX_DIGITS = 4
 
 
 @dataclass(frozen=True)
@@ -42,9 +45,10 @@ def _index(url: BoardUrl) -> int | None:
     text = url.options.get("index")
     if text is None:
         return None
-    if not text.isdigit():
+    # the length first: int() of thousands of digits is refused by Python itself
+    if not (text.isdigit() and len(text) <= MAX_INDEX_DIGITS):
         raise BoardUrlError(
-            f"board URL {url.text!r}: index={text!r} is not a device number from 0 "
+            f"board URL {shown(url.text)}: index={shown(text)} is not a device number from 0 "
             "(see `prctl boards`)"
         )
     return int(text)
