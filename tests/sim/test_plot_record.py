@@ -47,15 +47,15 @@ def test_the_figures_hold_the_records_columns(plotted: tuple[Path, str]) -> None
     s = samples(run_dir)
     table = np.loadtxt(run_dir / "table.csv", delimiter=",", skiprows=1)
     np.testing.assert_array_equal(ydata("joints.png", 0, "measured"), s["theta_rad"])
-    np.testing.assert_array_equal(ydata("joints.png", 1, "planned"), table[:, 3])
-    np.testing.assert_array_equal(ydata("loopback.png", 0, "ai0_v"), s["ai0_v"])
-    np.testing.assert_array_equal(ydata("loopback.png", 1, "ao1_v"), s["ao1_v"])
+    np.testing.assert_array_equal(ydata("joints.png", 2, "planned"), table[:, 3])
+    np.testing.assert_array_equal(ydata("loopback.png", 0, "θ command read back"), s["ai0_v"])
+    np.testing.assert_array_equal(ydata("loopback.png", 1, "D/A command xoa"), s["ao1_v"])
     np.testing.assert_array_equal(ydata("timing.png", 0, "lateness"), s["lateness_s"] * 1e3)
     geometry = load_rig("prototype").geometry
     y_path = ydata("path.png", 0, "picture point, measured")
     final_y = geometry.l1 * np.sin(s["theta_rad"][-1]) + meta(run_dir)["target"]["y_m"]
     assert y_path[-1] == pytest.approx(final_y)
-    assert ydata("path.png", 0, "camera").tolist() == [0.0]
+    assert ydata("path.png", 0, "target: camera").tolist() == [0.0]
 
 
 def test_the_index_summarises_the_run(plotted: tuple[Path, str]) -> None:
@@ -63,8 +63,8 @@ def test_the_index_summarises_the_run(plotted: tuple[Path, str]) -> None:
     m = meta(run_dir)
     html = (run_dir / "figures" / "index.html").read_text()
     assert "<td>completed</td>" in html
-    assert f"{m['error_pu']['x']:.6g}" in html
-    assert f"{m['final']['theta_rad']:.6g} rad" in html
+    assert f"{m['error_pu']['x']:+.2%}" in html
+    assert f"<td>{m['final']['theta_rad']:.4g} rad (" in html
     assert f"<td>{m['timing']['ticks']}</td>" in html
 
 

@@ -1,15 +1,17 @@
 """`index.html`: the run's summary and its figures, one self-contained page.
 
-No external assets: the CSS is inline and the images are referenced by file name, so
-the figures directory can be copied or archived and still opens anywhere.
+No external assets: the CSS is inline and every PNG is embedded as a base64 data URI, so
+the page alone can be mailed or archived and still shows its figures (the PNG files
+beside it stay for whoever wants them one by one).
 """
 
 from __future__ import annotations
 
+import base64
 from html import escape
 from pathlib import Path
 
-from prctl.figures.summary import summary_rows
+from prctl.figures.summary import DEFAULT_LENGTH_UNIT, summary_rows
 from prctl.records.reader import RunRecord
 
 CSS = """
@@ -22,15 +24,24 @@ img { max-width: 100%; border: 1px solid #ccc; }
 """
 
 
-def write_index(out_dir: Path, record: RunRecord, images: list[tuple[Path, str]]) -> Path:
-    """Write `out_dir/index.html` for `images` ((png path, caption)) inside `out_dir`."""
+def png_data_uri(png: Path) -> str:
+    return "data:image/png;base64," + base64.b64encode(png.read_bytes()).decode("ascii")
+
+
+def write_index(
+    out_dir: Path,
+    record: RunRecord,
+    images: list[tuple[Path, str]],
+    length_unit: str = DEFAULT_LENGTH_UNIT,
+) -> Path:
+    """Write `out_dir/index.html` with `images` ((png path, caption)) embedded."""
     title = f"Run {record.path.resolve().name}"
     rows = "\n".join(
         f"<tr><th>{escape(label)}</th><td>{escape(value)}</td></tr>"
-        for label, value in summary_rows(record)
+        for label, value in summary_rows(record, length_unit)
     )
     figures = "\n".join(
-        f'<figure><img src="{escape(png.relative_to(out_dir).as_posix())}" '
+        f'<figure><img src="{png_data_uri(png)}" title="{escape(png.name)}" '
         f'alt="{escape(caption)}"><figcaption>{escape(caption)}</figcaption></figure>'
         for png, caption in images
     )

@@ -1,15 +1,24 @@
 """Both joints against time: planned (table.csv), measured (samples.csv) and, for
-`prctl compare`, simulated from the same D/A volts."""
+`prctl compare`, simulated from the same D/A volts.
+
+Beside each joint its tracking error (measured − planned) has an axis of its own: at
+the scale of the stroke a millimetre's lag is invisible. The plan is held at its last
+value through the settle, as the loop holds its set point there, so the error after the
+move/settle boundary (marked) is how far the joint is from where it should have ended.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from prctl.figures.canvas import new_figure
 from prctl.records.reader import FloatArray, RunRecord
+from prctl.records.schema import PHASES, RunStatus
 
 #: (column, axis title, y label) per joint
 JOINTS = (
@@ -17,6 +26,7 @@ JOINTS = (
     ("xoa_m", "translation xoa", "xoa (m)"),
 )
 TIME_LABEL = "time (s)"
+SETTLE = PHASES[1]
 
 
 @dataclass(frozen=True)
@@ -28,24 +38,77 @@ class Simulated:
     joints: Mapping[str, FloatArray]
 
 
-def joints_figure(record: RunRecord, simulated: Simulated | None = None) -> Figure:
+def settle_start(record: RunRecord) -> float | None:
+    """When the settle began (its first tick's time); None for a run stopped before it."""
+    phases = record.labels.get("phase")
+    if phases is None:
+        return None
+    settling = np.flatnonzero(phases == SETTLE)
+    return float(record.samples["t_s"][settling[0]]) if settling.size else None
+
+
+def joints_title(record: RunRecord, simulated: Simulated | None) -> str:
     title = "Joints: planned vs measured"
     if simulated is not None:
         title += f" vs simulated ({simulated.label})"
-    fig, axes = new_figure(title, rows=2)
-    for ax, (column, axis_title, ylabel) in zip(axes, JOINTS, strict=True):
-        ax.plot(record.table["t_s"], record.table[column], "r.", ms=3, label="planned (table)")
-        ax.plot(record.samples["t_s"], record.samples[column], "b-", label="measured (samples)")
+    status = record.meta["status"]
+    if status is not RunStatus.COMPLETED:
+        title += f"\n{status.value.upper()}: {record.meta['reason']}"
+    return title
+
+
+def planned_at(record: RunRecord, column: str, t: FloatArray) -> FloatArray:
+    """The plan at times `t`, held at its last value after the table ends."""
+    return np.interp(t, record.table["t_s"], record.table[column])
+
+
+def _mark_settle(axes: Sequence[Axes], at: float | None) -> None:
+    if at is None:
+        return
+    for ax in axes:
+        ax.axvline(at, color="0.4", ls=":", label=f"move ends, settle begins ({at:.3g} s)")
+
+
+def joints_figure(
+    record: RunRecord,
+    simulated: Simulated | None = None,
+    notes: Mapping[str, str] | None = None,
+) -> Figure:
+    """Joints and their tracking errors; `notes` (by column) are printed on the joint's axis."""
+    fig, axes = new_figure(joints_title(record, simulated), rows=2, cols=2)
+    settle = settle_start(record)
+    t = record.samples["t_s"]
+    for row, (column, axis_title, ylabel) in enumerate(JOINTS):
+        joint, error = axes[2 * row], axes[2 * row + 1]
+        joint.plot(record.table["t_s"], record.table[column], "r.", ms=3, label="planned (table)")
+        joint.plot(t, record.samples[column], "b-", label="measured (samples)")
+        error.plot(
+            t,
+            record.samples[column] - planned_at(record, column, t),
+            "b-",
+            label="measured − planned",
+        )
         if simulated is not None:
-            ax.plot(
+            label = f"simulated ({simulated.label})"
+            joint.plot(simulated.t, simulated.joints[column], "g--", label=label)
+            error.plot(
                 simulated.t,
-                simulated.joints[column],
+                simulated.joints[column] - planned_at(record, column, simulated.t),
                 "g--",
-                label=f"simulated ({simulated.label})",
+                label=f"{label} − planned",
             )
-        ax.set_title(axis_title)
-        ax.set_xlabel(TIME_LABEL)
-        ax.set_ylabel(ylabel)
-        ax.grid(True)
-        ax.legend()
+        if notes is not None and column in notes:
+            joint.text(
+                0.98, 0.05, notes[column], transform=joint.transAxes, ha="right", fontsize="small"
+            )
+        _mark_settle((joint, error), settle)
+        joint.set_title(axis_title)
+        joint.set_ylabel(ylabel)
+        error.set_title(f"{axis_title}: tracking error")
+        error.set_ylabel(ylabel.replace(" (", " error ("))
+        error.axhline(0.0, color="0.6", lw=0.6)
+        for ax in (joint, error):
+            ax.set_xlabel(TIME_LABEL)
+            ax.grid(True)
+            ax.legend(fontsize="small")
     return fig

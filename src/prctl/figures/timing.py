@@ -1,7 +1,8 @@
 """The loop's lateness: over time, and its histogram, with p99 and the overruns marked.
 
 A tick overran when its work ended a period or more after it was due (the runner's
-definition: the next deadline had passed). The record gives each tick's lateness and,
+definition: the next deadline had passed), so the period is drawn as the line a tick's
+busy time must stay under. The record gives each tick's lateness and,
 where the runner writes them, its read, compute and write times; their sum is the tick's
 busy time, a lower bound on when it ended, so the figure may see fewer overruns than the
 loop counted (the count the run reported is in the legend beside it).
@@ -64,6 +65,12 @@ def timing_figure(record: RunRecord) -> Figure:
     if any(column in record.samples for column in WORK_COLUMNS):
         over_time.plot(t, busy_ms, "c-", lw=0.6, label="busy: lateness + read, compute, write")
     over_time.plot(t[missed], busy_ms[missed], "rx", ms=8, label=overrun_label)
+    over_time.axhline(
+        period * MS_PER_S,
+        color="r",
+        lw=1.0,
+        label=f"period {period * MS_PER_S:.3g} ms: the deadline",
+    )
     histogram.hist(late_ms[np.isfinite(late_ms)], bins=HISTOGRAM_BINS, label="ticks")
     histogram.plot([], [], "rx", label=overrun_label)
     p99 = lateness_p99(record)
