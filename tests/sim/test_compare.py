@@ -1,5 +1,5 @@
 """`prctl compare` on real simulated records: noise level against the same plant, the
-rotation's overshoot against the prototype's printed motors (SPEC.md §6)."""
+rotation's final error against the prototype's printed motors (docs/design.md §6)."""
 
 from __future__ import annotations
 
@@ -72,13 +72,15 @@ def test_against_the_same_plant_a_noisy_record_differs_by_its_noise(noisy: RunRe
         assert 0.8 * expected < joint.rms_difference < 1.25 * expected
 
 
-def test_the_printed_motors_overshoot_the_rotation_by_a_third(perfect: RunRecord) -> None:
+def test_the_printed_motors_carry_the_rotation_a_third_past(perfect: RunRecord) -> None:
     plant = with_plant(record_rig(perfect), "prototype-tables")
     result = replay(perfect, plant).comparison
-    assert abs(result.theta.measured_overshoot_pu or 1.0) < 0.03
-    assert 0.25 < (result.theta.simulated_overshoot_pu or 0.0) < 0.42
+    assert abs(result.theta.measured_final_error_pu or 1.0) < 0.03
+    assert 0.25 < (result.theta.simulated_final_error_pu or 0.0) < 0.42
+    # it runs past the goal and stays there: a final error, not an overshoot
+    assert result.theta.simulated_overshoot_pu == 0.0
     # the translation's printed motor is the tuned one: no mismatch there
-    assert abs(result.xoa.simulated_overshoot_pu or 1.0) < 0.03
+    assert abs(result.xoa.simulated_final_error_pu or 1.0) < 0.03
     lsb_theta, _ = lsb(plant)
     assert result.theta.rms_difference > 20 * lsb_theta
 
@@ -90,12 +92,15 @@ def test_compare_cli_writes_json_and_the_figure(perfect: RunRecord, tmp_path: Pa
     )
     assert result.exit_code == 0, result.output
     assert result.output.strip().splitlines()[-1] == str(out / "compare.json")
-    assert "simulated overshoot" in result.output
+    assert "simulated final error (+ past, − short)" in result.output
+    assert "+33." in result.output
+    assert "simulated overshoot (past goal and back)" in result.output
     doc = json.loads((out / "compare.json").read_text())
     assert doc["plant"] == "prototype + prototype-tables"
     assert doc["ticks_recorded"] == doc["ticks_replayed"] == perfect.samples["t_s"].size
     theta = doc["joints"]["theta"]
-    assert theta["simulated_overshoot_pu"] > 0.25
+    assert theta["simulated_final_error_pu"] > 0.25
+    assert theta["simulated_overshoot_pu"] == 0.0
     assert theta["rms_difference_rad"] > 0.0
     assert set(doc["joints"]["xoa"]) >= {"rms_difference_m", "simulated_final_m"}
     assert doc["error_pu"]["measured"] == perfect.meta["error_pu"]
@@ -110,12 +115,19 @@ def test_compare_defaults_beside_the_record(perfect: RunRecord) -> None:
 
 
 def test_the_compare_figure_plots_the_replay(perfect: RunRecord) -> None:
+    from prctl.cli.compare_view import joint_note
     from prctl.figures.joints import Simulated, joints_figure
 
     plant = with_plant(record_rig(perfect), "prototype-tables")
     replayed = replay(perfect, plant)
     simulated = Simulated("tables", replayed.t, replayed.joints)
-    theta_ax, _ = joints_figure(perfect, simulated).axes
+    notes = {"theta_rad": joint_note(replayed.comparison.theta)}
+    theta_ax, _, xoa_ax, _ = joints_figure(perfect, simulated, notes).axes
+    title = theta_ax.get_title().splitlines()
+    assert title[1].startswith("final error: measured +")
+    assert "simulated +33." in title[1]
+    assert title[2] == "overshoot: measured none, simulated none"
+    assert xoa_ax.get_title() == "translation xoa"
     (line,) = [ln for ln in theta_ax.get_lines() if str(ln.get_label()).startswith("simulated")]
     np.testing.assert_array_equal(np.asarray(line.get_ydata()), replayed.theta)
     # the record's D/A volts were played: the sim is as long as the record, plus its end

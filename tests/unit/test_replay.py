@@ -75,6 +75,8 @@ def test_compare_writes_its_json_beside_the_record(make_run: MakeRun) -> None:
         "planned_final_rad",
         "measured_final_rad",
         "simulated_final_rad",
+        "measured_final_error_pu",
+        "simulated_final_error_pu",
         "measured_overshoot_pu",
         "simulated_overshoot_pu",
     }

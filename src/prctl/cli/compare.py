@@ -32,7 +32,7 @@ def compare(
 
     from rich.console import Console
 
-    from prctl.cli.compare_view import show_comparison
+    from prctl.cli.compare_view import joint_note, show_comparison
     from prctl.config import resolve_plant, with_plant
     from prctl.figures.canvas import save_png
     from prctl.figures.joints import Simulated, joints_figure
@@ -49,7 +49,9 @@ def compare(
     if out is None:
         out = run_dir / ("compare" if plant is None else f"compare-{resolve_plant(plant).stem}")
     simulated = Simulated(label, replayed.t, replayed.joints)
-    png = save_png(joints_figure(record, simulated), out / "compare.png")
+    compared = replayed.comparison
+    notes = {"theta_rad": joint_note(compared.theta), "xoa_m": joint_note(compared.xoa)}
+    png = save_png(joints_figure(record, simulated, notes), out / "compare.png")
     doc = {
         "run": str(run_dir),
         "plant": label,

@@ -74,7 +74,7 @@ def joints_figure(
     simulated: Simulated | None = None,
     notes: Mapping[str, str] | None = None,
 ) -> Figure:
-    """Joints and their tracking errors; `notes` (by column) are printed on the joint's axis."""
+    """Joints and their tracking errors; `notes` (by column) go under the joint's title."""
     fig, axes = new_figure(joints_title(record, simulated), rows=2, cols=2)
     settle = settle_start(record)
     t = record.samples["t_s"]
@@ -97,12 +97,11 @@ def joints_figure(
                 "g--",
                 label=f"{label} − planned",
             )
-        if notes is not None and column in notes:
-            joint.text(
-                0.98, 0.05, notes[column], transform=joint.transAxes, ha="right", fontsize="small"
-            )
         _mark_settle((joint, error), settle)
-        joint.set_title(axis_title)
+        if notes is not None and column in notes:
+            joint.set_title(f"{axis_title}\n{notes[column]}", fontsize="small")
+        else:
+            joint.set_title(axis_title)
         joint.set_ylabel(ylabel)
         error.set_title(f"{axis_title}: tracking error")
         error.set_ylabel(ylabel.replace(" (", " error ("))
