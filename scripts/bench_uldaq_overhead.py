@@ -2,7 +2,7 @@
 
 Runs against the fake libuldaq (tests/doubles/libuldaq), whose calls return at once, so
 the figures are prctl's and the uldaq wrapper's Python and ctypes overhead, to set
-beside the ~1 ms a real single-point call takes over full-speed USB (SPEC §10). Prints
+beside the ~1 ms a real single-point call takes over full-speed USB (docs/design.md §10). Prints
 JSON (microseconds per call: median, p99, max):
 
     python scripts/bench_uldaq_overhead.py [--ticks N]

@@ -1,7 +1,7 @@
 """How close `--mode pid` lands, beside the feedforward alone, as JSON (virtual time).
 
 For each plant (sim:// URL) and target, one move per mode on the simulated board; the
-figures are the errors per unit (SPEC.md §7.6) and the worst of them. The gains are the
+figures are the errors per unit (docs/design.md §7.6) and the worst of them. The gains are the
 rig config's unless `--theta-pid` / `--xoa-pid` give others (SI: V/rad, V/(rad*s),
 V*s/rad and V/m, V/(m*s), V*s/m), which is how the shipped defaults were chosen:
 

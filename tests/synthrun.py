@@ -1,4 +1,4 @@
-"""A synthetic run directory that follows the record contract (SPEC.md §8, §9).
+"""A synthetic run directory that follows the record contract (docs/design.md §8, §9).
 
 Built from the real planned table (`prctl.plan.moveplan.plan_table`) and made-up measurements
 (a lagging, slightly wavy follow of the plan, loop-back with noise, two ticks that

@@ -7,7 +7,7 @@ run --board serial:///dev/pts/N` in another, both on the real clock.
 The two boards differ on purpose in one way: the bridge's converters are 2**n-step
 ones scaled by the protocol's nominal mapping, so its readings sit up to one LSB high
 and its D/A commands up to one LSB low (PROTOCOL.md, Scaling). Open-loop playback is
-sensitive to that at break-away (SPEC.md §5), hence "within 2 % per unit of sim://"
+sensitive to that at break-away (docs/design.md §5), hence "within 2 % per unit of sim://"
 rather than equal.
 """
 

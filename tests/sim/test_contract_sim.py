@@ -1,7 +1,7 @@
 """The simulated board keeps the board contract (tests/contract_suite.py).
 
 While the board is open its outputs are observed through the loop-back channels A/D 0
-and 2 (SPEC §5); a closed board cannot be read, so then the D/A state behind them is.
+and 2 (docs/design.md §5); a closed board cannot be read, so then the D/A state behind them is.
 """
 
 from __future__ import annotations

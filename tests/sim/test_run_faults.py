@@ -1,4 +1,4 @@
-"""Every way a move on the simulator can end badly (SPEC.md §9): exit code, zeroed
+"""Every way a move on the simulator can end badly (docs/design.md §9): exit code, zeroed
 outputs, and the record up to the fault; signals and SIGKILL in real time."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Whole planned moves played through the plant (SPEC.md §5, §6, §7)."""
+"""Whole planned moves played through the plant (docs/design.md §5, §6, §7)."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ def play(plant: RigConfig, table: CommandTable, step: float = 0.0006) -> SimRun:
 
 
 def error_per_unit(rig: RigConfig, run: SimRun, x: float, y: float) -> tuple[float, float]:
-    """SPEC.md §7 step 6: how far the picture point lands from the camera, per unit."""
+    """docs/design.md §7 step 6: how far the picture point lands from the camera, per unit."""
     tip_x, tip_y = tip(rig.geometry, run.final.theta, run.final.xoa)
     return (
         (x - (rig.geometry.x_camera - float(tip_x))) / x,
@@ -66,7 +66,7 @@ def test_against_the_printed_prototype_motors_the_rotation_overshoots_by_a_third
 
 
 def test_a_move_with_little_margin_at_break_away_sticks() -> None:
-    """SPEC.md §5: x = 0.2, y = -0.1 in sticks after about a milliradian."""
+    """docs/design.md §5: x = 0.2, y = -0.1 in sticks after about a milliradian."""
     table = table_for("prototype", 0.2, -0.1)
     run = play(rig("prototype"), table)
     assert table.trajectory.theta[-1] > 0.05

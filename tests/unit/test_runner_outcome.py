@@ -1,4 +1,4 @@
-"""Final pose, error per unit (SPEC.md §7.6) and the per-axis progress of a move."""
+"""Final pose, error per unit (docs/design.md §7.6) and the per-axis progress of a move."""
 
 from __future__ import annotations
 

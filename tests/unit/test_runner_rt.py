@@ -1,6 +1,6 @@
 """Real-time settings: applied inside, restored after, refusals recorded with their reason.
 
-prctl runs on Linux (SPEC.md §1): these use its calls directly.
+prctl runs on Linux (docs/design.md §1): these use its calls directly.
 """
 
 from __future__ import annotations

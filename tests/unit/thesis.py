@@ -53,7 +53,7 @@ def thesis_table(
     rig: ThesisRig, x: float, y: float, thetal: float, xoal: float, tref: float = 3.6
 ) -> dict[str, list[float]]:
     """The C program's planner and inverse model, N + 1 samples (ending on the goal), with
-    SPEC.md's decisions: 4 stiction samples per axis, each axis its own Tc."""
+    docs/design.md's decisions: 4 stiction samples per axis, each axis its own Tc."""
     dt = 0.01
     n = round(tref / dt)
     xc, link = rig.xc, rig.link

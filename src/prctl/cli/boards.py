@@ -1,4 +1,4 @@
-"""`prctl boards`: the boards prctl can see, each with the URL that opens it (SPEC §9)."""
+"""`prctl boards`: the boards prctl can see, each with the URL that opens it (docs/design.md §9)."""
 
 from __future__ import annotations
 

@@ -50,7 +50,7 @@ def run(
         typer.Option("--plot", help="draw the run's figures into RUN_DIR/figures (prctl plot)"),
     ] = False,
 ) -> None:
-    """Run one move (SPEC.md §7): exit 0 done, 1 aborted or failed, 2 bad input, 130 SIGINT."""
+    """Run one move (docs/design.md §7): exit 0 done, 1 aborted/failed, 2 bad input, 130 SIGINT."""
     from prctl.boards.registry import open_board, parse_board_url
     from prctl.clock import MonotonicClock, VirtualClock
     from prctl.errors import ConfigError

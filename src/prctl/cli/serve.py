@@ -34,7 +34,7 @@ def serve(
         typer.Option("--rt-priority", help="SCHED_FIFO priority and mlockall for each move"),
     ] = None,
 ) -> None:
-    """Serve the rig: moves, status, abort, zero and runs over a Unix socket (SPEC.md §9)."""
+    """Serve the rig: moves, status, abort, zero and runs over a Unix socket (docs/design.md §9)."""
     import logging
 
     from prctl.boards.registry import parse_board_url

@@ -1,4 +1,4 @@
-"""`prctl zero`: drive every D/A output of a board to 0 V (SPEC §9; the service's stop hook).
+"""`prctl zero`: drive every D/A output of a board to 0 V (docs/design.md §9; the stop hook).
 
 The systemd unit runs `prctl zero --rig %i` after the service ends, so without
 `--board` the rig's own board is zeroed; without `--rig` the rig is `prototype`, found

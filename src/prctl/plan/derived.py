@@ -1,4 +1,4 @@
-"""Motor constants derived from a config, as the seed's tables print them (SPEC.md §6)."""
+"""Motor constants derived from a config, as the seed's tables print them (docs/design.md §6)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The computed-torque command table (SPEC.md §4): motor volts for every planned sample.
+"""The computed-torque command table (docs/design.md §4): motor volts for every planned sample.
 
 Per axis and sample, at the motor shaft (seed Appendix B with friction, Appendix F):
 u = (J R/Kt) alpha + Kb w + (D R/Kt) w + sgn(w) Tc R/Kt + [k < n_st] sgn(w) (Ts - Tc) R/Kt.

@@ -1,4 +1,4 @@
-"""The PR linkage's loads at its joints (seed A.32, ungeared; SPEC.md §5).
+"""The PR linkage's loads at its joints (seed A.32, ungeared; docs/design.md §5).
 
 Written with numpy so it serves whole tables (the coupled feedforward); the plant's
 per-step hot loop keeps its own float copy of these two lines for speed.

@@ -21,7 +21,7 @@ def plan_table(
     move_time: float | None = None,
     coupled: bool = False,
 ) -> CommandTable:
-    """Plan the move (SPEC.md §3) and compute its table (§4); refuses unreachable moves."""
+    """Plan the move (docs/design.md §3) and compute its table (§4); refuses unreachable moves."""
     period = rig.control.period
     move_time = rig.control.move_time if move_time is None else move_time
     ticks = move_time / period

@@ -1,4 +1,4 @@
-"""The setpoint programmer (SPEC.md §3): a cubic path of the picture point to the camera.
+"""The setpoint programmer (docs/design.md §3): a cubic path of the picture point to the camera.
 
 Pure and vectorised: the whole move is planned before anything moves, so an unreachable
 target is refused up front.
@@ -49,7 +49,7 @@ class Trajectory:
 def tip(
     geometry: Geometry, theta: FloatArray | float, xoa: FloatArray | float
 ) -> tuple[FloatArray, FloatArray]:
-    """The rotating link's tip (X, Y) for joint coordinates (SPEC.md §2)."""
+    """The rotating link's tip (X, Y) for joint coordinates (docs/design.md §2)."""
     return (
         np.asarray(xoa + geometry.l1 * np.cos(theta), dtype=np.float64),
         np.asarray(geometry.l1 * np.sin(theta), dtype=np.float64),

@@ -1,4 +1,4 @@
-"""The simulated rig's physics (SPEC.md §5): two geared DC motors on the PR linkage."""
+"""The simulated rig's physics (docs/design.md §5): two geared DC motors on the PR linkage."""
 
 from prctl.plant.coupled import Plant
 from prctl.plant.playback import SimRun, simulate_dac

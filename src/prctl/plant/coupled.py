@@ -1,4 +1,4 @@
-"""The rig's plant: its state, advanced with the motor voltages held (SPEC.md §5)."""
+"""The rig's plant: its state, advanced with the motor voltages held (docs/design.md §5)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The plant's right-hand side: two geared PM DC motors on the PR linkage (SPEC.md §5).
+"""The plant's right-hand side: two geared PM DC motors on the PR linkage (docs/design.md §5).
 
 Per motor, at its shaft (seed B.3, B.7, Figure D.4):
 

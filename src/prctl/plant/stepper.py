@@ -1,4 +1,4 @@
-"""Fixed-step Bogacki–Shampine RK3 with per-step stiction (SPEC.md §5).
+"""Fixed-step Bogacki–Shampine RK3 with per-step stiction (docs/design.md §5).
 
 MATLAB's rk23 at a fixed step, as the thesis ran it, written out for this state in
 plain floats (a loop of a few thousand steps per simulated second: every attribute

@@ -1,4 +1,4 @@
-"""The run record on disk (SPEC.md §8, §9): writing it during a run and reading it back.
+"""The run record on disk (docs/design.md §8, §9): writing it during a run and reading it back.
 
 `schema` owns the record's shape (sample columns, phases, `RunStatus`, the typed
 `meta.json`) and is what every other module here, the runner, the service and the

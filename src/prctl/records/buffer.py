@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from prctl.records.schema import SAMPLE_COLUMNS
 
-#: samples.csv columns: SPEC.md §9's ten first, then the loop's own
+#: samples.csv columns: docs/design.md §9's ten first, then the loop's own
 COLUMNS = (
     *SAMPLE_COLUMNS,
     "k",

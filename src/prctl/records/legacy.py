@@ -1,4 +1,4 @@
-"""The twelve files TRQJOHN.C wrote, in its units and `%f` format (SPEC.md §8).
+"""The twelve files TRQJOHN.C wrote, in its units and `%f` format (docs/design.md §8).
 
 One value a line, so the thesis's MATLAB scripts `load` them unchanged. Positions of the
 translation are in inches; rates are at the motor shaft (rad/s, rad/s^2), as in the C.

@@ -1,4 +1,4 @@
-"""Building `meta.json` (SPEC.md §8, §9): SI values, unit-suffixed names, nested keys.
+"""Building `meta.json` (docs/design.md §8, §9): SI values, unit-suffixed names, nested keys.
 
 The runner hands over plain values (the start pose and the picture error already in
 their `records.schema` shape), so the record's floor needs nothing from the runner's.

@@ -1,4 +1,4 @@
-"""Reading a run directory back (SPEC.md §8, §9) for figures and comparisons.
+"""Reading a run directory back (docs/design.md §8, §9) for figures and comparisons.
 
 A directory that is not a run is refused with one `ConfigError` line naming what is
 missing, before anything is plotted.

@@ -24,7 +24,7 @@ MODES: tuple[Mode, ...] = get_args(Mode)
 MOVE, SETTLE = 0, 1
 PHASES = ("move", "settle")
 
-#: the samples.csv columns SPEC.md §9 promises, in order (the runner writes more after them)
+#: the samples.csv columns docs/design.md §9 promises, in order (the runner writes more after them)
 SAMPLE_COLUMNS = (
     "t_s",
     "lateness_s",

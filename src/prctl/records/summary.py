@@ -48,7 +48,7 @@ def summary_lines(meta: Meta) -> list[str]:
         if fraction is not None and math.isfinite(fraction) and fraction < STUCK_FRACTION:
             lines.append(
                 f"warning: {axis} covered only {fraction * 100:.0f} % of its planned travel: "
-                "the axis stuck (SPEC.md §5); --mode pid corrects this"
+                "the axis stuck (docs/design.md §5); --mode pid corrects this"
             )
     late = [optional(lambda: timing["lateness_p50_s"]), optional(lambda: timing["lateness_p99_s"])]
     late.append(optional(lambda: timing["lateness_max_s"]))

@@ -1,4 +1,4 @@
-"""The run directory on disk while a move runs (SPEC.md §8), losing at most a second.
+"""The run directory on disk while a move runs (docs/design.md §8), losing at most a second.
 
 `meta.json` is always whole: written to a temporary file, fsynced and renamed over the
 old one. `samples.csv` grows from a writer thread that, about every half second, appends

@@ -1,4 +1,4 @@
-"""The 100 Hz real-time runner: one move and its safety checks (SPEC.md §7–§9).
+"""The 100 Hz real-time runner: one move and its safety checks (docs/design.md §7–§9).
 
 Use `run_move` from the command line or a service thread alike; see `prctl.runner.move`.
 It stands on `prctl.plan` (the table it plays) and `prctl.records` (the record it

@@ -1,4 +1,4 @@
-"""One move (SPEC.md §7), usable without the command line.
+"""One move (docs/design.md §7), usable without the command line.
 
 `run_move` measures the start pose, plans and checks the table before anything moves,
 asks for confirmation, then plays the table and the settle on the fixed-rate loop while

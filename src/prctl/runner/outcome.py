@@ -19,7 +19,7 @@ FINAL_SAMPLES = 10
 
 @dataclass(frozen=True)
 class PictureError:
-    """The picture point's error per unit (SPEC.md §7.6); None where the target is 0."""
+    """The picture point's error per unit (docs/design.md §7.6); None where the target is 0."""
 
     x: float | None
     y: float | None

@@ -4,7 +4,7 @@ A potentiometer on the A/D's rail means the position is unknown; a joint outside
 travel means the rig is leaving its safe range (e.g. a runaway). Both position readings
 bit-for-bit unchanged for a quarter of a second while both set points move briskly is a
 sensor that stopped reporting (or both axes jammed at once): the test needs both axes
-because one alone may stick physically under the feedforward (SPEC.md §5), and the set
+because one alone may stick physically under the feedforward (docs/design.md §5), and the set
 points' motion over that same quarter second because a slow move may stick both axes and
 should then finish and say so.
 """

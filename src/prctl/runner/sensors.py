@@ -1,4 +1,4 @@
-"""From potentiometer volts to joints (SPEC.md §7.1): theta = Kc1·V1 + offset, xoa likewise."""
+"""From potentiometer volts to joints (docs/design.md §7.1): theta = Kc1·V1 + offset, xoa alike."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The start pose (SPEC.md §7.1): the potentiometers read many times and averaged."""
+"""The start pose (docs/design.md §7.1): the potentiometers read many times and averaged."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""MCC DAQ boards through MCC's libuldaq (`uldaq://`; SPEC §7, §10).
+"""MCC DAQ boards through MCC's libuldaq (`uldaq://`; docs/design.md §7, §10).
 
 Each `read_inputs` makes one `a_in` per channel (the library has no single-call,
 multi-channel single-point read), in the rig's input mode at the rig's A/D range

@@ -1,4 +1,4 @@
-"""uldaq's error codes as prctl errors, each with what to do about it (SPEC §10).
+"""uldaq's error codes as prctl errors, each with what to do about it (docs/design.md §10).
 
 At open every failure is a `BoardOpenError` (exit 2, nothing moved). Mid-move a device
 that stopped answering (`DEAD_DEV`, which is what a USB timeout returns, or

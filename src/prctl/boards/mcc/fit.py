@@ -1,4 +1,4 @@
-"""Whether an MCC device can run a rig: channels, input mode and ranges (SPEC §10).
+"""Whether an MCC device can run a rig: channels, input mode and ranges (docs/design.md §10).
 
 Decided on plain data (`DeviceCaps`, read from the device's info without connecting),
 so `prctl boards` can say why a device does not fit before anyone tries to open it.
@@ -16,7 +16,7 @@ from prctl.errors import BoardOpenError
 if TYPE_CHECKING:
     from prctl.config import RigConfig
 
-#: Boards whose outputs are bipolar and whose inputs have ±5 V single-ended (SPEC §10).
+#: Boards whose outputs are bipolar and whose inputs have ±5 V single-ended (docs/design.md §10).
 BOARDS_THAT_FIT = "USB-1208HS-2AO, USB-1608GX-2AO, USB-1608HS-2AO, USB-1808"
 
 _RANGE = re.compile(r"(BIP|UNI)(\d*)(?:PT(\d+))?VOLTS")

@@ -12,7 +12,7 @@ Signals go through the rig's converters: D/A volts clamped to the D/A range and 
 to its resolution, the amplifier (gain, clipped at the supply), potentiometers
 (volts = (joint - sensor_offset) / sensor_gain, plus seeded Gaussian noise) and the A/D's
 range and resolution; A/D channels 0 and 2 read back the D/A outputs. The default noise
-is 0 V: the default simulated board is a perfect model of the rig (SPEC.md §6), so what
+is 0 V: the default simulated board is a perfect model of the rig (docs/design.md §6), so what
 a run on it shows is the open-loop physics and the converters' resolution, the same on
 every run; studies and rehearsals add noise with `noise=`.
 """

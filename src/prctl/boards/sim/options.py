@@ -1,4 +1,4 @@
-"""The simulated board's URL options (SPEC.md §9), checked before anything opens."""
+"""The simulated board's URL options (docs/design.md §9), checked before anything opens."""
 
 from __future__ import annotations
 
