@@ -51,3 +51,30 @@ def test_a_bad_run_dir_exits_2_with_one_line(
     assert len(err.strip().splitlines()) == 1
     assert err.startswith(f"error: {run}: ")
     assert expected in err
+
+
+def test_plot_shows_lengths_in_the_unit_asked_for(make_run: MakeRun) -> None:
+    run = make_run()
+    result = CliRunner().invoke(app, ["plot", str(run), "--length-unit", "mm"])
+    assert result.exit_code == 0, result.output
+    assert "<td>3.5 mm (3.5 mm)</td>" in (run / "figures" / "index.html").read_text()
+
+
+@pytest.mark.parametrize("unit", ["s", "furlongz", "2*3 in"])
+def test_a_bad_length_unit_is_refused_before_anything_is_drawn(
+    make_run: MakeRun,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    unit: str,
+) -> None:
+    run = make_run()
+    monkeypatch.setattr(sys, "argv", ["prctl", "plot", str(run), "--length-unit", unit])
+    with pytest.raises(SystemExit) as caught:
+        main()
+    assert caught.value.code == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert (
+        line
+        == f"error: --length-unit: {unit!r} is not a length unit; give one such as in, mm, cm or m"
+    )
+    assert not (run / "figures").exists()

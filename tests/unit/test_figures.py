@@ -94,6 +94,11 @@ def test_joints_title_says_why_a_run_was_aborted(make_run: MakeRun) -> None:
     record = load_run(make_run(fail_at=120, meta_changes={"status": "aborted", "reason": reason}))
     fig = joints_figure(record)
     assert fig.get_suptitle().splitlines()[1] == f"ABORTED: {reason}"
+    long_reason = "potentiometer readings unchanged for 25 ticks at t=1.04 s " * 3
+    record.meta["reason"] = long_reason
+    lines = joints_figure(record).get_suptitle().splitlines()
+    assert " ".join(lines[1:]) == f"ABORTED: {long_reason.strip()}"
+    assert max(len(line) for line in lines) <= 80
     # stopped during the move: no settle to mark
     assert not any("settle" in str(line.get_label()) for line in fig.axes[0].get_lines())
 

@@ -12,6 +12,7 @@ if TYPE_CHECKING:
 
 RUN_DIR_HELP = "a run directory (holding meta.json, samples.csv and table.csv)"
 OUT_HELP = "directory for the PNGs and index.html (default RUN_DIR/figures)"
+LENGTH_UNIT_HELP = "length unit of index.html's summary, beside mm (in, mm, cm, m)"
 
 
 def plot(
@@ -20,16 +21,32 @@ def plot(
         Path | None,
         typer.Option("--out", help=OUT_HELP),
     ] = None,
+    length_unit: Annotated[str, typer.Option("--length-unit", help=LENGTH_UNIT_HELP)] = "in",
 ) -> None:
     """Draw a run's figures (joints, D/A loop-back, XY paths, timing) and an index.html."""
-    rendered = draw_figures(run_dir, out)
+    check_length_unit(length_unit)
+    rendered = draw_figures(run_dir, out, length_unit)
     typer.echo(f"{len(rendered.pngs)} figures in {rendered.index.parent}")
     typer.echo(str(rendered.index))
 
 
-def draw_figures(run_dir: Path, out: Path | None = None) -> Rendered:
+def check_length_unit(unit: str) -> None:
+    """Refuse a unit that is not a length, before the record is read or anything drawn."""
+    from prctl.errors import ConfigError
+    from prctl.units import shown, to_si
+
+    try:
+        to_si(f"1 {unit}", "m")
+    except ConfigError:
+        raise ConfigError(
+            f"{shown(unit)} is not a length unit; give one such as in, mm, cm or m",
+            key="--length-unit",
+        ) from None
+
+
+def draw_figures(run_dir: Path, out: Path | None = None, length_unit: str = "in") -> Rendered:
     """Read the run directory and write its figures and index (default RUN_DIR/figures)."""
     from prctl.figures.render import render_run
     from prctl.records.reader import load_run
 
-    return render_run(load_run(run_dir), out)
+    return render_run(load_run(run_dir), out, length_unit)

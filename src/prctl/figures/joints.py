@@ -9,6 +9,7 @@ move/settle boundary (marked) is how far the joint is from where it should have 
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -26,6 +27,8 @@ JOINTS = (
     ("xoa_m", "translation xoa", "xoa (m)"),
 )
 TIME_LABEL = "time (s)"
+#: characters of a title line that fit the figure's width
+TITLE_WIDTH = 80
 SETTLE = PHASES[1]
 
 
@@ -53,7 +56,9 @@ def joints_title(record: RunRecord, simulated: Simulated | None) -> str:
         title += f" vs simulated ({simulated.label})"
     status = record.meta["status"]
     if status is not RunStatus.COMPLETED:
-        title += f"\n{status.value.upper()}: {record.meta['reason']}"
+        title += "\n" + textwrap.fill(
+            f"{status.value.upper()}: {record.meta['reason']}", TITLE_WIDTH
+        )
     return title
 
 

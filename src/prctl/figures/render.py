@@ -12,6 +12,7 @@ from prctl.figures.index import write_index
 from prctl.figures.joints import joints_figure
 from prctl.figures.loopback import loopback_figure
 from prctl.figures.path import path_figure
+from prctl.figures.summary import DEFAULT_LENGTH_UNIT
 from prctl.figures.timing import timing_figure
 from prctl.records.reader import RunRecord, record_rig
 
@@ -36,8 +37,12 @@ def run_figures(record: RunRecord) -> list[tuple[str, str, Figure]]:
     ]
 
 
-def render_run(record: RunRecord, out_dir: Path | None = None) -> Rendered:
-    """Write the run's PNGs and index.html to `out_dir` (default RUN_DIR/figures)."""
+def render_run(
+    record: RunRecord, out_dir: Path | None = None, length_unit: str = DEFAULT_LENGTH_UNIT
+) -> Rendered:
+    """Write the run's PNGs and index.html (lengths in `length_unit`) to `out_dir`
+    (default RUN_DIR/figures)."""
     out = record.path / DEFAULT_DIR if out_dir is None else out_dir
     images = [(save_png(fig, out / name), caption) for name, caption, fig in run_figures(record)]
-    return Rendered(index=write_index(out, record, images), pngs=[png for png, _ in images])
+    index = write_index(out, record, images, length_unit)
+    return Rendered(index=index, pngs=[png for png, _ in images])
