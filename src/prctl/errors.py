@@ -142,6 +142,12 @@ class MoveCancelledError(PrctlError):
     exit_code = EXIT_INTERRUPTED
 
 
+class MoveDeclinedError(MoveCancelledError):
+    """The operator answered no at the confirmation: bad input's code, nothing moved."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
 # -- The service API's error codes ----------------------------------------------------
 # One vocabulary with the exit codes above: the code a refused request's reply carries
 # in its `error` field, for a program to act on (`ServiceRefusedError.code` on the

@@ -274,3 +274,35 @@ def _finite(si: float, value: object, key: str | None, source: str | None) -> fl
 def from_si(value: float, unit: str) -> float:
     """Express an SI value in `unit` (for the legacy files and the thesis's tables)."""
     return value / _target(unit)[0]
+
+
+#: the length unit an operator is shown when they typed a bare number (the CLI's default)
+DEFAULT_LENGTH_UNIT = "in"
+
+
+def typed_length_unit(text: str | None) -> str:
+    """The unit a length was typed in (`3.5 mm` -> `mm`), to show results the same way.
+
+    A bare number, or anything but one plain unit name, falls back to inches.
+    """
+    try:
+        _, factors = parse_quantity(text or "")
+    except GrammarError:
+        return DEFAULT_LENGTH_UNIT
+    if factors is None or len(factors) != 1 or factors[0][1] != 1:
+        return DEFAULT_LENGTH_UNIT
+    name = factors[0][0]
+    try:
+        return name if _si_factor(factors)[1] == _target("m")[1] else DEFAULT_LENGTH_UNIT
+    except GrammarError:
+        return DEFAULT_LENGTH_UNIT
+
+
+def shown_length(metres: float, unit: str = DEFAULT_LENGTH_UNIT) -> str:
+    """A length for a person: 4 significant digits in `unit`, then the SI value in mm to the
+    micrometre (the A/D's resolution is tens of micrometres), `0.1378 in (3.500 mm)`."""
+    if not math.isfinite(metres):
+        return "n/a"
+    if unit == "mm":
+        return f"{metres * 1e3:.3f} mm"
+    return f"{from_si(metres, unit):.4g} {unit} ({metres * 1e3:.3f} mm)"

@@ -6,10 +6,13 @@ pint and the board backends are imported inside the commands that need them.
 
 from __future__ import annotations
 
+import inspect
 import sys
 import warnings
+from typing import Annotated, Any
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
 from prctl.cli.abort import abort
 from prctl.cli.boards import boards
@@ -23,24 +26,88 @@ from prctl.cli.serve import serve
 from prctl.cli.status import status
 from prctl.cli.zero import zero
 
+
+def _unwrapped(doc: str) -> str:
+    """A docstring as help text: its paragraphs kept, its source line breaks dropped, so
+    the help wraps at the terminal's width instead of at the docstring's."""
+    paragraphs = inspect.cleandoc(doc).split("\n\n")
+    return "\n\n".join(" ".join(p.split()) for p in paragraphs)
+
+
+class _FlagsAreFlags:
+    """A flag shows no value type in the help (`--yes`, not `--yes <bool>`)."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        params: list[Any] = super().get_params(ctx)  # type: ignore[misc]
+        for param in params:
+            if getattr(param, "is_flag", False) and param.metavar is None:
+                param.metavar = ""
+        return params
+
+
+class PrctlCommand(_FlagsAreFlags, TyperCommand):
+    """A command whose usage line names its arguments as the README does (`RIG`,
+    `RUN_DIR`; typer's own writes `{rig}`)."""
+
+    def collect_usage_pieces(self, ctx: Any) -> list[str]:
+        pieces = ["[OPTIONS]"]
+        for param in self.get_params(ctx):
+            if param.param_type_name == "argument":
+                name = param.display_name_raw.upper()
+                pieces.append(name if param.required else f"[{name}]")
+        return pieces
+
+
+class PrctlGroup(_FlagsAreFlags, TyperGroup):
+    pass
+
+
 app = typer.Typer(
     name="prctl",
+    cls=PrctlGroup,
     help="Real-time DAQ controller for the two-axis prismatic-revolute manipulator.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # help_option_names is inherited by every command's context, so `prctl run -h` works
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
-app.command("plan")(plan)
-app.command("check-config")(check_config)
-app.command("run")(run)
-app.command("boards")(boards)
-app.command("zero")(zero)
-app.command("plot")(plot)
-app.command("compare")(compare)
-app.command("serve")(serve)
-app.command("move")(move)
-app.command("status")(status)
-app.command("abort")(abort)
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from prctl import __version__
+
+        typer.echo(f"prctl {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    _version: Annotated[
+        bool,
+        typer.Option(
+            "--version", help="print the version and exit", is_eager=True, callback=_print_version
+        ),
+    ] = False,
+) -> None:
+    """Real-time DAQ controller for the two-axis prismatic-revolute manipulator."""
+
+
+for _name, _command in (
+    ("plan", plan),
+    ("check-config", check_config),
+    ("run", run),
+    ("boards", boards),
+    ("zero", zero),
+    ("plot", plot),
+    ("compare", compare),
+    ("serve", serve),
+    ("move", move),
+    ("status", status),
+    ("abort", abort),
+):
+    app.command(_name, cls=PrctlCommand, help=_unwrapped(_command.__doc__ or ""))(_command)
 
 
 def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) -> None:

@@ -3,27 +3,11 @@
 from __future__ import annotations
 
 import json
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 
 from prctl.cli import options
-
-if TYPE_CHECKING:
-    from prctl.config import RigConfig
-
-
-def _check_board(config: RigConfig) -> None:
-    """Refuse the rig's board URL as `run` would, short of opening the board."""
-    from prctl.boards.registry import parse_board_url
-    from prctl.boards.serial.options import parse_serial_options
-    from prctl.boards.sim.options import parse_sim_options
-
-    url = parse_board_url(config.board)
-    if url.scheme == "sim":
-        parse_sim_options(url, config)
-    elif url.scheme == "serial":
-        parse_serial_options(url, config)
 
 
 def check_config(
@@ -41,7 +25,8 @@ def check_config(
     from prctl.plan.derived import derive
 
     config = options.rig(rig)
-    _check_board(config)
+    # refused as `run` would, short of opening the board
+    options.board_url(config.board, config)
     if plant is not None:
         config = with_plant(config, plant)
     axes = {name: derive(getattr(config, name).motor) for name in ("theta", "xoa")}

@@ -7,7 +7,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from prctl.boards.registry import BoardUrl
     from prctl.config import RigConfig
+    from prctl.records.schema import Mode
 
 RIG_HELP = "a shipped rig name (prototype, model) or a path to a rig TOML file"
 LENGTH_HELP = "a length; a bare number is in inches, or give a unit (3.5mm)"
@@ -42,11 +44,65 @@ def rig(name: str) -> RigConfig:
     return load_rig(name)
 
 
-def service_socket(rig: str, given: Path | None) -> Path:
+def board_url(text: str, config: RigConfig) -> BoardUrl:
+    """A board URL with its options checked against the rig, short of opening the board,
+    so that a bad URL is refused before anything (the start pose) is measured."""
+    from prctl.boards.registry import parse_board_url
+    from prctl.boards.serial.options import parse_serial_options
+    from prctl.boards.sim.options import parse_sim_options
+
+    url = parse_board_url(text)
+    if url.scheme == "sim":
+        parse_sim_options(url, config)
+    elif url.scheme == "serial":
+        parse_serial_options(url, config)
+    return url
+
+
+def mode(text: str) -> Mode:
+    """`--mode`, in any case (`PID`)."""
+    from prctl.errors import ConfigError
+    from prctl.records.schema import MODES
+
+    for known in MODES:
+        if text.lower() == known:
+            return known
+    raise ConfigError(f"unknown mode {text!r}; choose {' or '.join(MODES)}", key="--mode")
+
+
+def service_socket(rig: str | None, given: Path | None) -> Path:
     """The socket a client talks to: `--socket`, else the rig's under /run/prctl."""
+    from prctl.errors import ConfigError
     from prctl.service.client import rig_socket
 
-    return given if given is not None else rig_socket(rig)
+    if given is not None:
+        return given
+    if rig is None:
+        raise ConfigError(
+            "give the rig whose service to use (--rig prototype), or its socket (--socket PATH)",
+            key="--rig",
+        )
+    return rig_socket(rig)
+
+
+def check_served_rig(asked: str | None, served: str, path: Path) -> str:
+    """The rig to use: the service's, which `--rig` (when given) must name.
+
+    A client that moved the rig a socket belongs to, whatever `--rig` said, would move
+    the wrong rig; a path to a rig's TOML is compared by its config's name.
+    """
+    from prctl.errors import ConfigError
+
+    if asked is None:
+        return served
+    name = rig(asked).name if asked.endswith(".toml") or "/" in asked else asked
+    if name != served:
+        raise ConfigError(
+            f"the service on {path} serves rig {served!r}, not {name!r}; nothing moved: give "
+            f"--rig {served}, or the socket of {name}'s service",
+            key="--rig",
+        )
+    return served
 
 
 def rt_priority(value: int | None) -> int | None:
@@ -69,18 +125,31 @@ class PicturePoint:
     y_m: float
     is_default: bool
 
+    @property
+    def unit(self) -> str:
+        """The length unit results are shown in: the one `x` was typed in (inches if bare)."""
+        from prctl.units import typed_length_unit
+
+        return typed_length_unit(self.x)
+
+    def typed(self) -> str:
+        """`x 3.5mm, y 3.5mm` as typed; a bare number is given its unit (`x 0.1378 in`)."""
+        from prctl.units import parse_quantity
+
+        def with_unit(text: str) -> str:
+            return text if parse_quantity(text)[1] is not None else f"{text} in"
+
+        return f"x {with_unit(self.x)}, y {with_unit(self.y)}"
+
     def describe(self) -> str:
-        """The target as the confirmation and the summary name it."""
+        """The target as the confirmation and the summary name it: as typed, and in SI."""
         where = "the rig's default move" if self.is_default else "as given"
-        return f"target: picture point x {self.x}, y {self.y} ({where})"
+        si = f"{self.x_m * 1e3:.3f} mm, {self.y_m * 1e3:.3f} mm"
+        return f"target: picture point {self.typed()} ({si}; {where})"
 
 
-def picture_point(x: str | None, y: str | None, config: RigConfig | str) -> PicturePoint:
-    """`--x` and `--y`, or the rig's default move when neither is given; one alone is refused.
-
-    `config` may be a rig's name, loaded only for the default: a client of the service needs no
-    config to pass on coordinates it was given.
-    """
+def given_point(x: str | None, y: str | None) -> PicturePoint | None:
+    """`--x` and `--y`; None when neither is given; one alone is refused."""
     from prctl.errors import ConfigError
 
     if x is not None and y is not None:
@@ -92,6 +161,20 @@ def picture_point(x: str | None, y: str | None, config: RigConfig | str) -> Pict
             "move ([move] in its config)",
             key=missing,
         )
+    return None
+
+
+def picture_point(x: str | None, y: str | None, config: RigConfig | str) -> PicturePoint:
+    """`--x` and `--y`, or the rig's default move when neither is given; one alone is refused.
+
+    `config` may be a rig's name, loaded only for the default: a client of the service needs no
+    config to pass on coordinates it was given.
+    """
+    from prctl.errors import ConfigError
+
+    point = given_point(x, y)
+    if point is not None:
+        return point
     if isinstance(config, str):
         config = rig(config)
     if config.move is None:

@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from prctl.cli import options
-from prctl.records.schema import MODES
 
 if TYPE_CHECKING:
     from prctl.boards.base import Board
@@ -50,22 +49,28 @@ def run(
         typer.Option("--plot", help="draw the run's figures into RUN_DIR/figures (prctl plot)"),
     ] = False,
 ) -> None:
-    """Run one move (SPEC.md §7): exit 0 done, 1 aborted or failed, 2 bad input, 130 SIGINT."""
-    from prctl.boards.registry import open_board, parse_board_url
+    """Run one move (SPEC.md §7).
+
+    Exit 0 done; 1 aborted or failed (outputs zeroed, record kept); 2 bad input or the
+    move declined at the prompt, nothing moved; 130 Ctrl-C during the move.
+    """
+    from prctl.boards.registry import open_board
+    from prctl.cli.terminal import no_echo
     from prctl.clock import MonotonicClock, VirtualClock
     from prctl.errors import ConfigError
-    from prctl.records.summary import summary_lines
+    from prctl.records.meta import planned_meta
+    from prctl.records.summary import board_kind, plan_lines, summary_lines
     from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
     from prctl.runner.view import LiveView
 
+    # Everything is checked before the board is opened: a refusal touches nothing.
     config = options.rig(rig)
     point = options.picture_point(x, y, config)
-    target = Target(point.x_m, point.y_m)
+    target = Target(point.x_m, point.y_m, point.x, point.y)
     duration = None if move_time is None else options.duration(move_time, "--move-time")
-    if mode not in MODES:
-        raise ConfigError(f"unknown mode {mode!r}; choose {' or '.join(MODES)}", key="--mode")
+    chosen_mode = options.mode(mode)
     options.rt_priority(rt_priority)
-    url = parse_board_url(board or config.board)
+    url = options.board_url(board or config.board, config)
     if virtual_time and url.scheme != "sim":
         raise ConfigError(
             f"simulated time drives only the simulator, not {url.scheme}://; drop "
@@ -85,12 +90,18 @@ def run(
     with ExitStack() as during_move:
 
         def confirm(planned: PlannedMove) -> bool:
+            typer.echo(f"board: {url.text} ({board_kind(url.text)})")
             typer.echo(point.describe())
-            typer.echo(_plan_text(planned))
-            if not yes and not _ask("start the move?"):
+            start, plan = planned.start.as_meta(), planned_meta(planned.table)
+            for line in plan_lines(start, plan, planned.mode, point.unit):
+                typer.echo(line)
+            question = f"start the move on the {_board_named(url.text)} to {point.typed()}?"
+            if not yes and not _ask(question):
                 return False
-            # From here on SIGINT and SIGTERM stop the loop at a tick boundary.
+            # From here on SIGINT and SIGTERM stop the loop at a tick boundary, and keys
+            # typed meanwhile are not echoed into the view.
             during_move.enter_context(abort_on_signals(abort))
+            during_move.enter_context(no_echo(sys.stdin))
             return True
 
         typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
@@ -98,7 +109,7 @@ def run(
         device = open_board(url, config, clock)
         try:
             move_options = MoveOptions(
-                mode="pid" if mode == "pid" else "feedforward",
+                mode=chosen_mode,
                 move_time=duration,
                 rt_priority=rt_priority,
                 runs_dir=runs_dir,
@@ -123,8 +134,17 @@ def run(
     raise typer.Exit(result.exit_code)
 
 
+def _board_named(url: str) -> str:
+    """The board as the prompt names it; real hardware stands out in bold red."""
+    from prctl.records.summary import board_kind
+
+    if url.startswith("sim:"):
+        return "simulated board"
+    return typer.style(f"{board_kind(url)} ({url})", fg="red", bold=True)
+
+
 def _ask(question: str) -> bool:
-    """A yes/no prompt; Ctrl-C or end of input is a no (the move is cancelled, exit 130)."""
+    """A yes/no prompt; Ctrl-C or end of input is a no (declined: exit 2, nothing moved)."""
     try:
         return typer.confirm(question, default=False)
     except typer.Abort:
@@ -154,13 +174,3 @@ def _plot(run_dir: Path) -> None:
         typer.echo(f"warning: figures not drawn: {exc}", err=True)
         return
     typer.echo(f"figures: {rendered.index}")
-
-
-def _plan_text(planned: PlannedMove) -> str:
-    tr = planned.table.trajectory
-    start = planned.start.pose
-    return (
-        f"start: theta {start.theta:+.5f} rad, xoa {start.xoa:.5f} m; planned: theta "
-        f"{tr.theta[-1]:+.5f} rad, xoa {tr.xoa[-1]:.5f} m in {tr.t[-1]:.2f} s "
-        f"({tr.ticks} ticks, {planned.table.clipped} D/A samples clipped), mode {planned.mode}"
-    )

@@ -26,9 +26,11 @@ from prctl.records.schema import (
     FinalMeta,
     Meta,
     Mode,
+    PlannedMeta,
     ReachedMeta,
     RunStatus,
     StartMeta,
+    TargetMeta,
     TimingMeta,
 )
 
@@ -46,13 +48,25 @@ def software() -> dict[str, str]:
     }
 
 
+def planned_meta(table: CommandTable) -> PlannedMeta:
+    """Where the table ends and how long it plays (shown before the move, recorded)."""
+    tr = table.trajectory
+    return {
+        "theta_rad": float(tr.theta[-1]),
+        "xoa_m": float(tr.xoa[-1]),
+        "move_time_s": float(tr.t[-1]),
+        "table_ticks": tr.ticks,
+        "table_clipped": {"theta": table.theta.clipped, "xoa": table.xoa.clipped},
+    }
+
+
 def initial_meta(
     *,
     rig: RigConfig,
     board: Board,
     board_url: str,
     clock: Clock,
-    target: tuple[float, float],
+    target: TargetMeta,
     start: StartMeta,
     table: CommandTable,
     mode: Mode,
@@ -69,15 +83,9 @@ def initial_meta(
         "board": board_url,
         "board_info": asdict(board.info),
         "config": rig.raw,
-        "target": {"x_m": target[0], "y_m": target[1]},
+        "target": target,
         "start": start,
-        "planned": {
-            "theta_rad": float(tr.theta[-1]),
-            "xoa_m": float(tr.xoa[-1]),
-            "move_time_s": float(tr.t[-1]),
-            "table_ticks": tr.ticks,
-            "table_clipped": {"theta": table.theta.clipped, "xoa": table.xoa.clipped},
-        },
+        "planned": planned_meta(table),
         "final": None,
         "error_pu": {"x": None, "y": None},
         "timing": {

@@ -54,6 +54,9 @@ class RunStatus(StrEnum):
 class TargetMeta(TypedDict):
     x_m: float
     y_m: float
+    #: as typed (`3.5 mm`; a bare number is inches); older records lack them
+    x: NotRequired[str]
+    y: NotRequired[str]
 
 
 class StartMeta(TypedDict):
@@ -81,6 +84,9 @@ class FinalMeta(TypedDict):
     theta_rad: float
     xoa_m: float
     samples: int
+    #: the picture point the final pose brought under the camera; older records lack it
+    picture_x_m: NotRequired[float]
+    picture_y_m: NotRequired[float]
 
 
 class ErrorMeta(TypedDict):

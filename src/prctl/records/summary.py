@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from prctl.records.schema import Meta, RunStatus, optional
+from prctl.records.schema import Meta, PlannedMeta, RunStatus, StartMeta, optional
+from prctl.units import shown_length, typed_length_unit
 
 #: below this fraction of its planned travel an axis is reported as stuck
 STUCK_FRACTION = 0.5
@@ -23,24 +24,55 @@ def _pct(value: Any) -> str:
     return "n/a (target 0)" if value is None else f"{value * 100:+.2f} %"
 
 
+def board_kind(url: str) -> str:
+    """What a board URL drives, as a prompt or summary names it: a simulation stands apart
+    from real hardware, which moves a rig."""
+    return "simulated" if url.startswith("sim:") else "REAL HARDWARE"
+
+
+def plan_lines(start: StartMeta, planned: PlannedMeta, mode: str, unit: str) -> list[str]:
+    """The `start:`, `planned:` and `table:` lines shown before a move (by `run` and `move`)."""
+    clipped = planned["table_clipped"]
+    return [
+        f"start: theta {start['theta_rad']:+.5f} rad, xoa {shown_length(start['xoa_m'], unit)} "
+        f"(mean of {start['samples']} samples)",
+        f"planned: theta {planned['theta_rad']:+.5f} rad, xoa "
+        f"{shown_length(planned['xoa_m'], unit)} in {planned['move_time_s']:.2f} s",
+        f"table: {planned['table_ticks']} ticks, {clipped['theta'] + clipped['xoa']} D/A "
+        f"samples clipped, mode {mode}",
+    ]
+
+
 def summary_lines(meta: Meta) -> list[str]:
     """The closing summary of a run from its final `meta.json`."""
     timing = meta["timing"]
     status = meta["status"]
     head = f"{status}" + (f": {meta['reason']}" if optional(lambda: meta["reason"]) else "")
+    unit = typed_length_unit(optional(lambda: meta["target"]["x"]))
     lines = [
         head,
+        f"board {meta['board']} ({board_kind(meta['board'])})",
         f"mode {meta['mode']}, {timing['ticks']} ticks of {timing['period_s'] * 1e3:g} ms "
         f"({timing['table_ticks']} table + {timing['settle_ticks']} settle planned)",
     ]
     final = optional(lambda: meta["final"])
     if final is not None:
         lines.append(
-            f"final pose: theta {final['theta_rad']:+.5f} rad, xoa {final['xoa_m']:.5f} m "
+            f"final pose: theta {final['theta_rad']:+.5f} rad, "
+            f"xoa {shown_length(final['xoa_m'], unit)} "
             f"(mean of the last {final['samples']} samples)"
         )
+        reached_x = optional(lambda: final["picture_x_m"])
+        if reached_x is not None:
+            lines.append(
+                f"picture point reached: x {shown_length(reached_x, unit)}, "
+                f"y {shown_length(final['picture_y_m'], unit)}"
+            )
         error = meta["error_pu"]
-        lines.append(f"error per unit: x {_pct(error['x'])}, y {_pct(error['y'])}")
+        lines.append(
+            f"error per unit (target − reached, over the target): x {_pct(error['x'])}, "
+            f"y {_pct(error['y'])}"
+        )
     # Only a move that ran to its end can tell a stuck axis from an interrupted one.
     reached = optional(lambda: meta["reached"]) if status is RunStatus.COMPLETED else None
     covered = [] if reached is None else [("theta", reached["theta"]), ("xoa", reached["xoa"])]

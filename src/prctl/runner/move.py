@@ -21,7 +21,13 @@ from numpy.typing import NDArray
 from prctl.boards.base import Board, zero_with_retries
 from prctl.clock import Clock
 from prctl.config import RigConfig
-from prctl.errors import EXIT_INTERRUPTED, BoardError, MoveCancelledError, SafetyError
+from prctl.errors import (
+    EXIT_INTERRUPTED,
+    BoardError,
+    MoveCancelledError,
+    MoveDeclinedError,
+    SafetyError,
+)
 from prctl.plan.inverse_model import CommandTable
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
@@ -44,7 +50,7 @@ from prctl.records.writer import SampleWriter, create_run_dir, json_ready, write
 from prctl.runner.abort import AbortRequest
 from prctl.runner.control import control_law
 from prctl.runner.loop import FixedRateLoop
-from prctl.runner.outcome import final_pose, picture_error, reached
+from prctl.runner.outcome import final_pose, picture_error, picture_point, reached
 from prctl.runner.progress import Progress, ProgressCallback
 from prctl.runner.rt import RtReport, realtime
 from prctl.runner.safety import SafetyMonitor
@@ -63,6 +69,9 @@ class Target:
 
     x_m: float
     y_m: float
+    #: as the operator typed them (`3.5 mm`), so results are shown in their unit
+    x_text: str = ""
+    y_text: str = ""
 
 
 @dataclass(frozen=True)
@@ -121,7 +130,7 @@ def run_move(
     planned = PlannedMove(start=start, table=table, target=target, mode=options.mode)
     notify(Progress("planned", ticks=table.trajectory.ticks))
     if options.confirm is not None and not options.confirm(planned):
-        raise MoveCancelledError("move declined; nothing moved")
+        raise MoveDeclinedError("move declined; nothing moved")
     if abort.is_set():
         raise MoveCancelledError(f"{abort.reason}; nothing moved")
     return _play(rig, board, clock, planned, options, abort, notify)
@@ -169,7 +178,7 @@ def _play(
         board=board,
         board_url=options.board_url,
         clock=clock,
-        target=(target.x_m, target.y_m),
+        target={"x_m": target.x_m, "y_m": target.y_m, "x": target.x_text, "y": target.y_text},
         start=planned.start.as_meta(),
         table=table,
         mode=options.mode,
@@ -268,7 +277,14 @@ def _finish(
     progress: ReachedMeta = {"theta": None, "xoa": None}
     if measured is not None:
         pose, used = measured
-        final = {"theta_rad": pose.theta, "xoa_m": pose.xoa, "samples": used}
+        x_reached, y_reached = picture_point(rig, pose)
+        final = {
+            "theta_rad": pose.theta,
+            "xoa_m": pose.xoa,
+            "samples": used,
+            "picture_x_m": x_reached,
+            "picture_y_m": y_reached,
+        }
         error = picture_error(rig, target.x_m, target.y_m, pose).as_meta()
         progress = _reached(rig, start, Pose(float(tr.theta[-1]), float(tr.xoa[-1])), pose)
     timing = {

@@ -28,13 +28,17 @@ class PictureError:
         return {"x": self.x, "y": self.y}
 
 
-def picture_error(rig: RigConfig, x: float, y: float, final: Pose) -> PictureError:
-    """err_x = (x − (x_c − X_final))/x, err_y = (y − (−Y_final))/y."""
+def picture_point(rig: RigConfig, pose: Pose) -> tuple[float, float]:
+    """The picture point `pose` brings under the camera: (x_c − X, −Y) of the tip (X, Y)."""
     l1 = rig.geometry.l1
-    x_final = final.xoa + l1 * math.cos(final.theta)
-    y_final = l1 * math.sin(final.theta)
-    reached_x = rig.geometry.x_camera - x_final
-    reached_y = -y_final
+    x_tip = pose.xoa + l1 * math.cos(pose.theta)
+    y_tip = l1 * math.sin(pose.theta)
+    return rig.geometry.x_camera - x_tip, -y_tip
+
+
+def picture_error(rig: RigConfig, x: float, y: float, final: Pose) -> PictureError:
+    """err_x = (x − x_reached)/x, err_y = (y − y_reached)/y: relative to the target."""
+    reached_x, reached_y = picture_point(rig, final)
     return PictureError(
         x=None if x == 0 else (x - reached_x) / x,
         y=None if y == 0 else (y - reached_y) / y,

@@ -28,6 +28,34 @@ def progress_line(p: Progress) -> str:
     )
 
 
+def live_table(p: Progress) -> Any:
+    """The live view as rich lays it out at any width from 80 columns: the progress bar
+    takes what the fixed fields leave, each joint has its own row (measured, set point, its
+    D/A command), and the loop's timing has a row of its own, so nothing is ever cut."""
+    from rich.console import Group
+    from rich.progress_bar import ProgressBar
+    from rich.table import Table
+
+    head = Table.grid(padding=(0, 1), expand=True)
+    head.add_column(no_wrap=True)
+    head.add_column(ratio=1)
+    head.add_column(no_wrap=True, justify="right")
+    head.add_row(
+        f"{p.stage:<6}",
+        ProgressBar(total=1.0, completed=p.fraction),
+        f"tick {p.tick + 1}/{p.ticks}  t {p.t_s:6.2f} s",
+    )
+    joints = Table(box=None, padding=(0, 2), pad_edge=False)
+    for name in ("joint", "measured", "set point", "D/A command"):
+        joints.add_column(name, no_wrap=True, justify="left" if name == "joint" else "right")
+    theta = (f"{p.theta_rad:+.5f} rad", f"{p.theta_sp_rad:+.5f} rad", f"{p.ao0_v:+.3f} V")
+    xoa = (f"{p.xoa_m:.5f} m", f"{p.xoa_sp_m:.5f} m", f"{p.ao1_v:+.3f} V")
+    joints.add_row("theta", *theta)
+    joints.add_row("xoa", *xoa)
+    timing = f"late max {_ms(p.lateness_max_s)}  overruns {p.overruns}"
+    return Group(head, joints, timing)
+
+
 class LiveView:
     """A context manager drawing the latest progress from its own thread.
 
@@ -56,11 +84,7 @@ class LiveView:
         self.latest = progress
 
     def _render(self, p: Progress) -> Any:
-        from rich.console import Group
-        from rich.progress_bar import ProgressBar
-        from rich.text import Text
-
-        return Group(ProgressBar(total=1.0, completed=p.fraction, width=50), Text(progress_line(p)))
+        return live_table(p)
 
     def _draw(self, p: Progress) -> None:
         if not self.interactive:
@@ -70,7 +94,10 @@ class LiveView:
             from rich.console import Console
             from rich.live import Live
 
-            self._live = Live(console=Console(file=self.out), auto_refresh=False)
+            # transient: the view is erased when it stops (at the end, on Ctrl-C), so no
+            # stale copy of it stays above the summary
+            console = Console(file=self.out)
+            self._live = Live(console=console, auto_refresh=False, transient=True)
             self._live.start()
         self._live.update(self._render(p), refresh=True)
 
@@ -83,6 +110,12 @@ class LiveView:
                 shown = p
 
     def __enter__(self) -> LiveView:
+        if self.interactive:
+            # Imported here, before the loop runs: an import in the drawing thread holds
+            # the interpreter's lock long enough to make a tick late.
+            import rich.live
+            import rich.progress_bar
+            import rich.table  # noqa: F401
         self._thread.start()
         return self
 
