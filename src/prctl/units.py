@@ -280,6 +280,10 @@ def from_si(value: float, unit: str) -> float:
 DEFAULT_LENGTH_UNIT = "in"
 
 
+#: the finest length shown in the operator's unit
+SHOWN_RESOLUTION_M = 10e-6
+
+
 def typed_length_unit(text: str | None) -> str:
     """The unit a length was typed in (`3.5 mm` -> `mm`), to show results the same way.
 
@@ -299,10 +303,13 @@ def typed_length_unit(text: str | None) -> str:
 
 
 def shown_length(metres: float, unit: str = DEFAULT_LENGTH_UNIT) -> str:
-    """A length for a person: 4 significant digits in `unit`, then the SI value in mm to the
-    micrometre (the A/D's resolution is tens of micrometres), `0.1378 in (3.500 mm)`."""
+    """A length for a person, `0.1378 in (3.500 mm)`: in `unit` to 10 µm (the A/D resolves
+    tens of micrometres, more digits are noise), then in SI's mm to the micrometre."""
     if not math.isfinite(metres):
         return "n/a"
+    si = f"{round(metres * 1e3, 3) + 0.0:.3f} mm"  # rounded, + 0.0: no "-0.000"
     if unit == "mm":
-        return f"{metres * 1e3:.3f} mm"
-    return f"{from_si(metres, unit):.4g} {unit} ({metres * 1e3:.3f} mm)"
+        return si
+    per_unit = _target(unit)[0]
+    decimals = max(0, math.ceil(-math.log10(SHOWN_RESOLUTION_M / per_unit)))
+    return f"{round(metres / per_unit, decimals) + 0.0:.{decimals}f} {unit} ({si})"

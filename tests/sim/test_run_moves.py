@@ -35,6 +35,8 @@ def test_the_thesis_moves_land_within_two_percent(tmp_path: Path, rig: str, x: s
     assert m["target"] == {
         "x_m": pytest.approx(float(x) * INCH),
         "y_m": pytest.approx(float(x) * INCH),
+        "x": x,
+        "y": x,
     }
     assert abs(m["error_pu"]["x"]) < 0.02 and abs(m["error_pu"]["y"]) < 0.02
     assert m["outputs_zeroed"] is True
@@ -72,7 +74,7 @@ def test_pid_lands_the_mismatched_prototype_where_the_feedforward_misses(
     assert meta(pid_dir)["mode"] == "pid"
 
 
-@pytest.mark.parametrize(("answer", "code", "runs"), [("n", 130, 0), ("y", 0, 1)])
+@pytest.mark.parametrize(("answer", "code", "runs"), [("n", 2, 0), ("y", 0, 1)])
 def test_the_operator_confirms_on_a_terminal(
     tmp_path: Path, answer: str, code: int, runs: int
 ) -> None:
@@ -96,7 +98,8 @@ def test_the_operator_confirms_on_a_terminal(
         os.close(controller)
         os.close(terminal)
     assert process.returncode == code, err
-    assert "planned: theta -0.07786 rad" in out and "start the move?" in out
+    assert "planned: theta -0.07786 rad" in out
+    assert "start the move on the simulated board to x 0.1378 in, y 0.1378 in? [y/N]" in out
     assert len(list(tmp_path.glob("*/meta.json"))) == runs
     if answer == "n":
         assert "nothing moved" in err
@@ -110,14 +113,22 @@ def test_the_operators_plain_command_plays_the_default_move(tmp_path: Path) -> N
     given, given_dir = run_cli(tmp_path / "given", "--virtual-time", x="3.5mm", y="3.5mm")
     assert given.returncode == 0, given.stderr
     default_dir = Path(default.stdout.strip().splitlines()[-1])
-    assert meta(default_dir)["target"] == {"x_m": 3.5e-3, "y_m": 3.5e-3}
+    assert meta(default_dir)["target"] == {
+        "x_m": 3.5e-3,
+        "y_m": 3.5e-3,
+        "x": "3.5 mm",
+        "y": "3.5 mm",
+    }
     assert given_dir is not None
     for name in ("table.csv", *(f"legacy/{f}" for f in TABLE_FILES + AD_FILES)):
         assert (default_dir / name).read_bytes() == (given_dir / name).read_bytes(), name
     # the confirmation and the summary both name the default move
-    said = "target: picture point x 3.5 mm, y 3.5 mm (the rig's default move)"
+    said = "target: picture point x 3.5 mm, y 3.5 mm (3.500 mm, 3.500 mm; the rig's default move)"
     assert default.stdout.count(said) == 2
-    assert given.stdout.count("target: picture point x 3.5mm, y 3.5mm (as given)") == 2
+    given_said = "target: picture point x 3.5mm, y 3.5mm (3.500 mm, 3.500 mm; as given)"
+    assert given.stdout.count(given_said) == 2
+    # results in the unit the target was typed in
+    assert "picture point reached: x 3.5" in default.stdout and " mm, y 3.5" in default.stdout
 
 
 @pytest.mark.parametrize(("given", "missing"), [("--x", "--y"), ("--y", "--x")])

@@ -153,8 +153,9 @@ def test_plan_without_x_and_y_is_the_rigs_default_move(tmp_path: Path) -> None:
     files = _files(tmp_path / "default")
     assert "table.csv" in files and len(files) == 1 + len(TABLE_FILES)
     assert files == _files(tmp_path / "given")
-    assert "target: picture point x 1 in, y 1 in (the rig's default move)" in default.stdout
-    assert "(as given)" in given.stdout
+    said = "target: picture point x 1 in, y 1 in (25.400 mm, 25.400 mm; the rig's default move)"
+    assert said in default.stdout
+    assert "; as given)" in given.stdout
 
 
 @pytest.mark.parametrize(("args", "missing"), [(["--x", "1"], "--y"), (["--y", "1"], "--x")])

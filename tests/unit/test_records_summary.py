@@ -13,7 +13,15 @@ def meta(**changes: Any) -> Meta:
         "status": "completed",
         "reason": "",
         "mode": "feedforward",
-        "final": {"theta_rad": -0.0777, "xoa_m": 0.0851, "samples": 10},
+        "board": "sim://",
+        "target": {"x_m": 3.5e-3, "y_m": 0.0, "x": "3.5 mm", "y": "0 mm"},
+        "final": {
+            "theta_rad": -0.0777,
+            "xoa_m": 0.0851,
+            "samples": 10,
+            "picture_x_m": 3.457e-3,
+            "picture_y_m": 1e-5,
+        },
         "error_pu": {"x": 0.0123, "y": None},
         "reached": {"theta": 0.98, "xoa": 1.01},
         "timing": {
@@ -39,9 +47,11 @@ def meta(**changes: Any) -> Meta:
 
 def test_summary_of_a_completed_move() -> None:
     text = "\n".join(summary_lines(meta()))
-    assert text.startswith("completed\n")
-    assert "final pose: theta -0.07770 rad, xoa 0.08510 m (mean of the last 10 samples)" in text
-    assert "error per unit: x +1.23 %, y n/a (target 0)" in text
+    assert text.startswith("completed\nboard sim:// (simulated)\n")
+    # lengths in the unit the target was typed in (mm)
+    assert "final pose: theta -0.07770 rad, xoa 85.100 mm (mean of the last 10 samples)" in text
+    assert "picture point reached: x 3.457 mm, y 0.010 mm" in text
+    assert "error per unit (target − reached, over the target): x +1.23 %, y n/a (target 0)" in text
     assert "lateness p50 0.020 ms, p99 0.150 ms, max 0.900 ms; 0 overruns" in text
     assert "2 D/A samples clipped" in text
     assert "outputs zeroed: yes" in text
@@ -83,3 +93,11 @@ def test_a_completed_move_with_a_stuck_axis_says_so() -> None:
     text = "\n".join(summary_lines(meta(reached={"theta": 0.03, "xoa": 1.0})))
     assert "warning: theta covered only 3 % of its planned travel" in text
     assert "xoa covered" not in text
+
+
+def test_summary_lengths_are_in_inches_beside_si_when_typed_bare() -> None:
+    target = {"x_m": 3.5e-3, "y_m": 3.5e-3, "x": "0.1378", "y": "0.1378"}
+    text = "\n".join(summary_lines(meta(target=target, board="uldaq://")))
+    assert "board uldaq:// (REAL HARDWARE)" in text
+    assert "xoa 3.3504 in (85.100 mm)" in text
+    assert "picture point reached: x 0.1361 in (3.457 mm), y 0.0004 in (0.010 mm)" in text

@@ -43,6 +43,7 @@ from prctl.records.schema import (
     Mode,
     ReachedMeta,
     RunStatus,
+    TargetMeta,
     meta_to_json,
 )
 from prctl.records.tablefile import save_table
@@ -72,6 +73,12 @@ class Target:
     #: as the operator typed them (`3.5 mm`), so results are shown in their unit
     x_text: str = ""
     y_text: str = ""
+
+    def as_meta(self) -> TargetMeta:
+        meta: TargetMeta = {"x_m": self.x_m, "y_m": self.y_m}
+        if self.x_text and self.y_text:
+            meta["x"], meta["y"] = self.x_text, self.y_text
+        return meta
 
 
 @dataclass(frozen=True)
@@ -178,7 +185,7 @@ def _play(
         board=board,
         board_url=options.board_url,
         clock=clock,
-        target={"x_m": target.x_m, "y_m": target.y_m, "x": target.x_text, "y": target.y_text},
+        target=target.as_meta(),
         start=planned.start.as_meta(),
         table=table,
         mode=options.mode,
