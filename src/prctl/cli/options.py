@@ -47,6 +47,7 @@ def rig(name: str) -> RigConfig:
 def board_url(text: str, config: RigConfig) -> BoardUrl:
     """A board URL with its options checked against the rig, short of opening the board,
     so that a bad URL is refused before anything (the start pose) is measured."""
+    from prctl.boards.mcc.selection import check_url
     from prctl.boards.registry import parse_board_url
     from prctl.boards.serial.options import parse_serial_options
     from prctl.boards.sim.options import parse_sim_options
@@ -56,6 +57,8 @@ def board_url(text: str, config: RigConfig) -> BoardUrl:
         parse_sim_options(url, config)
     elif url.scheme == "serial":
         parse_serial_options(url, config)
+    elif url.scheme == "uldaq":
+        check_url(url)
     return url
 
 

@@ -104,9 +104,10 @@ def run(
             during_move.enter_context(no_echo(sys.stdin))
             return True
 
-        typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
         during_move.enter_context(view)
         device = open_board(url, config, clock)
+        # only once the board is open: a board that cannot be opened is refused first
+        typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
         try:
             move_options = MoveOptions(
                 mode=chosen_mode,

@@ -65,6 +65,12 @@ def _serial(url: BoardUrl) -> str | None:
     return path or option
 
 
+def check_url(url: BoardUrl) -> None:
+    """Refuse a malformed `uldaq://` URL before the driver is loaded or a device listed."""
+    _serial(url)
+    _index(url)
+
+
 def select_device(url: BoardUrl, devices: Sequence[Listed]) -> Listed:
     """The one device `url` names, or `BoardOpenError` saying why not and what is there."""
     name = _serial(url)
