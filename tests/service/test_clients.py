@@ -71,10 +71,14 @@ def test_move_completes_and_prints_the_run_dir(service: Service) -> None:
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
     run_dir = Path(lines[-1])
+    # what `prctl run` shows before its move
     assert lines[:2] == [
-        "target: picture point x 0.1378, y 0.1378 (as given)",
-        f"moving: {run_dir}",
+        "board: sim:// (simulated)",
+        "target: picture point x 0.1378 in, y 0.1378 in (3.500 mm, 3.500 mm; as given)",
     ]
+    assert lines[2].startswith("start: theta +0.00000 rad, xoa 3.346")
+    assert lines[3].startswith("planned: theta -0.07786 rad, xoa 3.2139 in (81.633 mm)")
+    assert lines[4].startswith("table: ") and lines[5] == f"moving: {run_dir}"
     assert "completed" in lines
     assert "outputs zeroed: yes" in lines
     assert meta(run_dir)["status"] == "completed"
@@ -89,9 +93,41 @@ def test_move_without_x_and_y_sends_the_rigs_default(service: Service) -> None:
     result = client(service, "move", "--rig", str(service.rig), "--move-time", MOVE_TIME)
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
-    said = "target: picture point x 3.5 mm, y 3.5 mm (the rig's default move)"
-    assert lines[0] == said and lines.count(said) == 2
-    assert meta(Path(lines[-1]))["target"] == {"x_m": 3.5e-3, "y_m": 3.5e-3}
+    said = "target: picture point x 3.5 mm, y 3.5 mm (3.500 mm, 3.500 mm; the rig's default move)"
+    assert lines[1] == said and lines.count(said) == 2
+    assert meta(Path(lines[-1]))["target"] == {
+        "x_m": 3.5e-3,
+        "y_m": 3.5e-3,
+        "x": "3.5 mm",
+        "y": "3.5 mm",
+    }
+
+
+def test_move_with_socket_alone_moves_the_services_rig_to_its_default(service: Service) -> None:
+    result = client(service, "move", "--move-time", MOVE_TIME)
+    assert result.returncode == 0, result.stderr
+    assert "(3.500 mm, 3.500 mm; the rig's default move)" in result.stdout
+    assert meta(Path(result.stdout.strip().splitlines()[-1]))["rig"] == "fast"
+
+
+@pytest.mark.parametrize("command", ["move", "status", "abort"])
+def test_a_client_naming_another_rig_is_refused_and_nothing_moves(
+    service: Service, command: str
+) -> None:
+    before = set(service.runs.glob("*"))
+    result = client(service, command, "--rig", "model")
+    assert result.returncode == 2
+    assert one_error_line(result) == (
+        f"error: --rig: the service on {service.socket} serves rig 'fast', not 'model'; "
+        "nothing moved: give --rig fast, or the socket of model's service"
+    )
+    assert set(service.runs.glob("*")) == before
+
+
+def test_a_client_needs_a_rig_or_a_socket() -> None:
+    result = prctl("status")
+    assert result.returncode == 2
+    assert one_error_line(result).startswith("error: --rig: give the rig whose service to use")
 
 
 @pytest.mark.parametrize(("given", "missing"), [("--x", "--y"), ("--y", "--x")])
@@ -110,7 +146,10 @@ def test_status_while_moving_and_abort_ends_the_move_client_with_1(service: Serv
     assert status.returncode == 0
     lines = status.stdout.splitlines()
     assert lines[0] == "fast (board sim://): moving"
-    assert lines[1] == f"move to x=0.1378, y=0.1378 (feedforward): {run_dir}"
+    assert (
+        lines[1]
+        == f"move to x 0.1378 in (3.500 mm), y 0.1378 in (3.500 mm) (feedforward): {run_dir}"
+    )
     assert lines[2].startswith("t=") and " move " in lines[2]
     as_json = json.loads(client(service, "status", "--json").stdout)
     assert as_json["state"] == "moving" and as_json["move"]["run_dir"] == run_dir
@@ -161,10 +200,15 @@ def test_no_service_is_one_clear_line_and_exit_2(tmp_path: Path, args: tuple[str
     assert result.returncode == 2
     line = one_error_line(result)
     assert f"no prctl service for this rig: {tmp_path / 'none.sock'} does not exist" in line
-    assert "systemctl enable --now prctl@none.socket" in line
+    # the unit is the rig's, never one named after the socket file; --socket was given
+    unit = "prctl@fast.socket`" if "--rig" in args else "prctl@RIG.socket` (RIG: the rig's name)"
+    assert f"systemctl enable --now {unit}" in line
+    assert "give --socket" not in line
 
 
 def test_the_default_socket_is_the_rigs_under_run_prctl() -> None:
     result = prctl("status", "--rig", "no-such-rig")
     assert result.returncode == 2
-    assert "/run/prctl/no-such-rig.sock" in one_error_line(result)
+    line = one_error_line(result)
+    assert "/run/prctl/no-such-rig.sock" in line
+    assert "prctl@no-such-rig.socket`, or give --socket PATH if it listens elsewhere" in line

@@ -89,8 +89,11 @@ def test_the_rigs_socket_and_the_reasons_nothing_answers() -> None:
     assert rig_socket("prototype") == Path("/run/prctl/prototype.sock")
     assert rig_socket("/etc/prctl/bench-2.toml") == Path("/run/prctl/bench-2.sock")
     path = Path("/run/prctl/prototype.sock")
-    refused = str(unavailable(path, ConnectionRefusedError()))
+    refused = str(unavailable(path, ConnectionRefusedError(), rig="/etc/prctl/bench-2.toml"))
     assert refused.startswith("no prctl service for this rig: nothing listens on")
-    assert "systemctl enable --now prctl@prototype.socket" in refused
+    assert "systemctl enable --now prctl@bench-2.socket`" in refused
+    assert "--socket" not in refused  # it was given
+    unknown = str(unavailable(path, FileNotFoundError(), socket_given=False))
+    assert "prctl@RIG.socket` (RIG: the rig's name), or give --socket PATH" in unknown
     denied = unavailable(path, PermissionError())
     assert "join the prctl group" in str(denied) and denied.exit_code == 2

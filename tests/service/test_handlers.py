@@ -7,7 +7,7 @@ import json
 import pytest
 
 from prctl import units
-from prctl.service.handlers import MAX_MOVE_TIME_S, parse_move
+from prctl.service.handlers import MAX_MOVE_TIME_S, parse_move, target_label
 from prctl.service.protocol import MoveRequest, RequestError, parse_request
 from prctl.units import MAX_LENGTH
 
@@ -16,6 +16,22 @@ IN = 0.0254
 
 def request(**fields: str) -> MoveRequest:
     return MoveRequest(op="move", **({"x": "0.1378", "y": "0.1378"} | fields))
+
+
+def test_json_numbers_are_in_the_default_units() -> None:
+    line = json.dumps({"op": "move", "x": 0.1378, "y": 1, "move_time": 1.5}).encode()
+    parsed = parse_request(line)
+    assert isinstance(parsed, MoveRequest)
+    target, move_time = parse_move(parsed)
+    assert target.x_m == pytest.approx(0.1378 * IN)
+    assert target.y_m == pytest.approx(IN)
+    assert move_time == pytest.approx(1.5)
+    assert target_label(target) == "x 0.1378 in (3.500 mm), y 1.0000 in (25.400 mm)"
+
+
+def test_the_label_is_in_the_unit_given() -> None:
+    target, _ = parse_move(request(x="3.5 mm", y="3 mm"))
+    assert target_label(target) == "x 3.500 mm, y 3.000 mm"
 
 
 def test_bare_numbers_are_inches_and_seconds_units_are_converted() -> None:
@@ -48,9 +64,9 @@ def test_bad_values_are_one_line_bad_requests(fields: dict[str, str], message: s
 @pytest.mark.parametrize(
     ("x", "message"),
     [
-        ("1" * (MAX_LENGTH + 1), f"move.x: String should have at most {MAX_LENGTH} characters"),
-        (9, "move.x: Input should be a valid string"),
-        ([1], "move.x: Input should be a valid string"),
+        ("1" * (MAX_LENGTH + 1), f"move.x: a quantity is 1 to {MAX_LENGTH} characters"),
+        (True, 'move.x: give a string with its unit ("3.5 mm") or a number in the default unit'),
+        ([1], 'move.x: give a string with its unit ("3.5 mm") or a number in the default unit'),
     ],
 )
 def test_the_request_s_shape_is_refused_before_any_unit_is_read(

@@ -20,6 +20,7 @@ IDLE = Status(
     state="idle",
     stopping=False,
     rig="prototype",
+    rig_source="/etc/prctl/prototype.toml",
     board="sim://",
     board_error=None,
     inputs=None,
@@ -31,7 +32,8 @@ def test_an_idle_status_has_no_move_key_and_keeps_its_key_order() -> None:
     inputs = IdleInputs(age_s=0.25, ai_v=[0.0, 1.5, 0.0, 2.5], theta_rad=0.0, xoa_m=0.1)
     wire = ok(**replace(IDLE, inputs=inputs).to_json())
     assert wire == (
-        b'{"ok":true,"state":"idle","stopping":false,"rig":"prototype","board":"sim://",'
+        b'{"ok":true,"state":"idle","stopping":false,"rig":"prototype",'
+        b'"rig_source":"/etc/prctl/prototype.toml","board":"sim://",'
         b'"board_error":null,"inputs":{"age_s":0.25,"ai_v":[0.0,1.5,0.0,2.5],'
         b'"theta_rad":0.0,"xoa_m":0.1},"last":null}\n'
     )

@@ -44,7 +44,8 @@ def test_ready_then_regular_pings_while_idle_and_during_a_move(service: Service)
     pings = service.notify.pings(moving_from - INTERVAL_S, moving_until + INTERVAL_S)
     assert_regular(pings, least=4)
     lines = [line for _, line in service.notify.lines(moving_from - INTERVAL_S)]
-    assert f"STATUS=moving to x=0.1378, y=0.1378: {run_dir}" in lines
+    label = "x 0.1378 in (3.500 mm), y 0.1378 in (3.500 mm)"
+    assert f"STATUS=moving to {label}: {run_dir}" in lines
     assert any(
         line.startswith("STATUS=idle; last move completed, error x") and str(run_dir) in line
         for line in lines

@@ -10,12 +10,17 @@ if TYPE_CHECKING:
     from prctl.boards.registry import BoardUrl
     from prctl.config import RigConfig
     from prctl.records.schema import Mode
+    from prctl.service.client import ServiceClient
 
 RIG_HELP = "a shipped rig name (prototype, model) or a path to a rig TOML file"
 LENGTH_HELP = "a length; a bare number is in inches, or give a unit (3.5mm)"
 ANGLE_HELP = "an angle; a bare number is in radians, or give a unit (5deg)"
 TIME_HELP = "a time; a bare number is in seconds, or give a unit (1500ms)"
 SOCKET_HELP = "the service's socket (default /run/prctl/RIG.sock)"
+CLIENT_RIG_HELP = (
+    "the rig whose service to use (its name; with --socket, checked against the service's "
+    "rig; without, the service's rig is used)"
+)
 X_HELP = "picture point x (with --y; without both, the rig's default move); " + LENGTH_HELP
 Y_HELP = "picture point y (with --x; without both, the rig's default move); " + LENGTH_HELP
 
@@ -73,19 +78,19 @@ def mode(text: str) -> Mode:
     raise ConfigError(f"unknown mode {text!r}; choose {' or '.join(MODES)}", key="--mode")
 
 
-def service_socket(rig: str | None, given: Path | None) -> Path:
-    """The socket a client talks to: `--socket`, else the rig's under /run/prctl."""
+def connect(rig: str | None, socket: Path | None, timeout: float | None = None) -> ServiceClient:
+    """A client of the service on `--socket`, else on the rig's socket under /run/prctl."""
     from prctl.errors import ConfigError
-    from prctl.service.client import rig_socket
+    from prctl.service.client import REPLY_TIMEOUT_S, ServiceClient, rig_socket
 
-    if given is not None:
-        return given
-    if rig is None:
+    if socket is None and rig is None:
         raise ConfigError(
             "give the rig whose service to use (--rig prototype), or its socket (--socket PATH)",
             key="--rig",
         )
-    return rig_socket(rig)
+    path = socket if socket is not None else rig_socket(str(rig))
+    wait = REPLY_TIMEOUT_S if timeout is None else timeout
+    return ServiceClient(path, wait, rig=rig, socket_given=socket is not None)
 
 
 def check_served_rig(asked: str | None, served: str, path: Path) -> str:

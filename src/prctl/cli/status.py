@@ -12,17 +12,14 @@ from prctl.cli import options
 
 
 def status(
-    rig: Annotated[
-        str, typer.Option("--rig", help="the rig whose service to ask (its name)")
-    ] = "prototype",
+    rig: Annotated[str | None, typer.Option("--rig", help=options.CLIENT_RIG_HELP)] = None,
     socket_path: Annotated[Path | None, typer.Option("--socket", help=options.SOCKET_HELP)] = None,
     as_json: Annotated[bool, typer.Option("--json", help="the service's reply as JSON")] = False,
 ) -> None:
     """Show the service's state: idle, or the running move's progress; the last outcome."""
-    from prctl.service.client import ServiceClient
-
-    with ServiceClient(options.service_socket(rig, socket_path), timeout=5.0) as client:
+    with options.connect(rig, socket_path, timeout=5.0) as client:
         reply = client.call("status")
+        options.check_served_rig(rig, str(reply["rig"]), client.path)
     if as_json:
         typer.echo(json.dumps(reply, indent=2))
         return

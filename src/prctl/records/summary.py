@@ -49,9 +49,9 @@ def summary_lines(meta: Meta) -> list[str]:
     status = meta["status"]
     head = f"{status}" + (f": {meta['reason']}" if optional(lambda: meta["reason"]) else "")
     unit = typed_length_unit(optional(lambda: meta["target"]["x"]))
-    lines = [
-        head,
-        f"board {meta['board']} ({board_kind(meta['board'])})",
+    board = optional(lambda: meta["board"])
+    lines = [head] if board is None else [head, f"board {board} ({board_kind(board)})"]
+    lines += [
         f"mode {meta['mode']}, {timing['ticks']} ticks of {timing['period_s'] * 1e3:g} ms "
         f"({timing['table_ticks']} table + {timing['settle_ticks']} settle planned)",
     ]

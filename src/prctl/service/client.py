@@ -18,16 +18,29 @@ SOCKET_DIR = Path("/run/prctl")
 REPLY_TIMEOUT_S = 60.0
 
 
+def rig_instance(rig: str) -> str:
+    """The systemd instance of a rig given as on the command line (a name, or a TOML path):
+    `prctl@INSTANCE.service`, its socket `/run/prctl/INSTANCE.sock`."""
+    return Path(rig).name.removesuffix(".toml") or "rig"
+
+
 def rig_socket(rig: str) -> Path:
     """The default socket of a rig given as on the command line (a name, or a TOML path)."""
-    name = Path(rig).name
-    return SOCKET_DIR / f"{name.removesuffix('.toml') or 'rig'}.sock"
+    return SOCKET_DIR / f"{rig_instance(rig)}.sock"
 
 
 class ServiceClient:
     """A connection to the service on `path`; `call` sends a request, returns the reply."""
 
-    def __init__(self, path: Path, timeout: float = REPLY_TIMEOUT_S) -> None:
+    def __init__(
+        self,
+        path: Path,
+        timeout: float = REPLY_TIMEOUT_S,
+        *,
+        rig: str | None = None,
+        socket_given: bool = True,
+    ) -> None:
+        """`rig` and `socket_given` (`--rig`, `--socket`) shape the hint when nothing answers."""
         self.path = path
         self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         self._sock.settimeout(timeout)
@@ -36,7 +49,7 @@ class ServiceClient:
             self._sock.connect(str(path))
         except OSError as exc:
             self._sock.close()
-            raise unavailable(path, exc) from None
+            raise unavailable(path, exc, rig=rig, socket_given=socket_given) from None
 
     def call(self, op: str, **fields: Any) -> dict[str, Any]:
         """The reply's fields; a refusal raises `ServiceRefusedError`."""
@@ -77,8 +90,14 @@ class ServiceClient:
         )
 
 
-def unavailable(path: Path, exc: OSError) -> ServiceUnavailableError:
-    """Why nothing answers on `path`, and what to do about it, in one line."""
+def unavailable(
+    path: Path, exc: OSError, *, rig: str | None = None, socket_given: bool = True
+) -> ServiceUnavailableError:
+    """Why nothing answers on `path`, and what to do about it, in one line.
+
+    The unit to start is the rig's (`prctl@RIG.socket`), never one made of the socket's
+    file name; `--socket` is suggested only to a client that did not give it.
+    """
     if isinstance(exc, PermissionError):
         return ServiceUnavailableError(
             f"no permission to use {path}: join the prctl group "
@@ -91,8 +110,12 @@ def unavailable(path: Path, exc: OSError) -> ServiceUnavailableError:
         why = f"nothing listens on {path}"
     else:
         why = f"cannot connect to {path} ({exc.strerror or exc})"
+    unit = f"prctl@{rig_instance(rig)}.socket" if rig is not None else "prctl@RIG.socket"
+    hint = f"start it with `sudo systemctl enable --now {unit}`"
+    if rig is None:
+        hint += " (RIG: the rig's name)"
+    if not socket_given:
+        hint += ", or give --socket PATH if it listens elsewhere"
     return ServiceUnavailableError(
-        f"no prctl service for this rig: {why}; start it with `sudo systemctl "
-        f"enable --now prctl@{path.stem}.socket`, or give --socket",
-        socket_path=str(path),
+        f"no prctl service for this rig: {why}; {hint}", socket_path=str(path)
     )

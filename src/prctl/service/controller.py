@@ -133,6 +133,7 @@ class Controller:
             state="idle" if job is None else "moving" if move is not None else "zeroing",
             stopping=stopping,
             rig=self.rig.name,
+            rig_source=self.rig.source,
             board=self.settings.board_url,
             board_error=self._board_error,
             inputs=self._idle_inputs() if job is None else None,

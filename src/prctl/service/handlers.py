@@ -17,9 +17,10 @@ from prctl.service.protocol import (
     StatusRequest,
     ZeroRequest,
     ok,
+    quantity_text,
 )
 from prctl.service.replies import Reply, Runs
-from prctl.units import cli_quantity
+from prctl.units import cli_quantity, shown_length, typed_length_unit
 
 #: longest move a request may ask for: the sample buffer is sized by it before the move
 MAX_MOVE_TIME_S = 60.0
@@ -38,8 +39,7 @@ class Handlers:
         controller = self._controller
         if isinstance(request, MoveRequest):
             target, move_time = parse_move(request)
-            label = f"x={request.x}, y={request.y}"
-            return controller.move(target, request.mode, move_time, label)
+            return controller.move(target, request.mode, move_time, target_label(target))
         if isinstance(request, StatusRequest):
             return controller.status()
         if isinstance(request, AbortRequest):
@@ -54,13 +54,14 @@ class Handlers:
 
 def parse_move(request: MoveRequest) -> tuple[Target, float | None]:
     """The target (m) and move time (s) of a move request, as the command line reads them."""
+    x_text, y_text = quantity_text(request.x), quantity_text(request.y)
     try:
-        x = cli_quantity(request.x, bare_unit="in", si_unit="m", option="x")
-        y = cli_quantity(request.y, bare_unit="in", si_unit="m", option="y")
+        x = cli_quantity(x_text, bare_unit="in", si_unit="m", option="x")
+        y = cli_quantity(y_text, bare_unit="in", si_unit="m", option="y")
         move_time = None
         if request.move_time is not None:
             move_time = cli_quantity(
-                request.move_time, bare_unit="s", si_unit="s", option="move_time"
+                quantity_text(request.move_time), bare_unit="s", si_unit="s", option="move_time"
             )
     except ConfigError as exc:
         raise RequestError(ApiErrorCode.BAD_REQUEST, str(exc)) from None
@@ -69,4 +70,11 @@ def parse_move(request: MoveRequest) -> tuple[Target, float | None]:
             ApiErrorCode.BAD_REQUEST,
             f"move_time: {request.move_time!r} is outside (0, {MAX_MOVE_TIME_S:g} s]",
         )
-    return Target(x, y), move_time
+    return Target(x, y, x_text, y_text), move_time
+
+
+def target_label(target: Target) -> str:
+    """The target as `status` and systemd's `STATUS=` show it: in the unit it was given
+    in (inches for a bare number), beside SI."""
+    unit = typed_length_unit(target.x_text)
+    return f"x {shown_length(target.x_m, unit)}, y {shown_length(target.y_m, unit)}"

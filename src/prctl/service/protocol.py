@@ -13,7 +13,15 @@ from __future__ import annotations
 import json
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    TypeAdapter,
+    ValidationError,
+)
+from pydantic_core import PydanticCustomError
 
 from prctl.errors import ApiErrorCode
 from prctl.records.schema import Mode
@@ -26,14 +34,33 @@ class _Request(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+def _quantity(value: object) -> str | float:
+    """Type and length only, before the handler reads any unit; `true` is not a number."""
+    if isinstance(value, bool) or not isinstance(value, str | int | float):
+        raise PydanticCustomError(
+            "quantity", 'give a string with its unit ("3.5 mm") or a number in the default unit'
+        )
+    if isinstance(value, str) and not 1 <= len(value) <= MAX_LENGTH:
+        raise PydanticCustomError("quantity", f"a quantity is 1 to {MAX_LENGTH} characters")
+    return value
+
+
+#: a quantity as on the command line, a string with its unit (`"3.5 mm"`), or a JSON
+#: number in the field's default unit (inches for a length, seconds for a time)
+Quantity = Annotated[str | float, PlainValidator(_quantity)]
+
+
+def quantity_text(value: str | float) -> str:
+    """A request's quantity as the command line's grammar reads it (a number is bare)."""
+    return value if isinstance(value, str) else repr(value)
+
+
 class MoveRequest(_Request):
     op: Literal["move"]
-    #: quantities as on the command line: bare lengths in inches, or with a unit; their
-    #: type and length are checked here, before the handler reads any unit
-    x: str = Field(min_length=1, max_length=MAX_LENGTH)
-    y: str = Field(min_length=1, max_length=MAX_LENGTH)
+    x: Quantity
+    y: Quantity
     mode: Mode = "feedforward"
-    move_time: str | None = Field(default=None, min_length=1, max_length=MAX_LENGTH)
+    move_time: Quantity | None = None
 
 
 class StatusRequest(_Request):

@@ -106,6 +106,8 @@ class Status:
     state: Literal["idle", "moving", "zeroing"]
     stopping: bool
     rig: str
+    #: the rig's config file, so a client given only the socket reads the same default move
+    rig_source: str
     board: str
     board_error: str | None
     #: only while idle: the control thread reads the board only then
@@ -120,6 +122,7 @@ class Status:
             "state": self.state,
             "stopping": self.stopping,
             "rig": self.rig,
+            "rig_source": self.rig_source,
             "board": self.board,
             "board_error": self.board_error,
             "inputs": None if self.inputs is None else self.inputs.to_json(),
