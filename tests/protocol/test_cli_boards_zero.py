@@ -12,10 +12,12 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import pytest
 
+from prctl.boards.discover import NO_BRIDGE, bridge_ports
 from tests.doubles.libuldaq import harness
 
 SERIAL = "01ABCDEF"
@@ -61,10 +63,14 @@ def entries(stdout: str) -> list[dict[str, Any]]:
     return listing
 
 
-def serial_urls() -> list[str]:
+def serial_urls() -> list[str | None]:
     from serial.tools.list_ports import comports
 
-    return sorted(f"serial://{port.device}" for port in comports())
+    # USB ports only, or the one line saying there are none
+    found: list[str | None] = [
+        f"serial://{port.device}" for port in sorted(comports()) if port.vid is not None
+    ]
+    return found or [None]
 
 
 def test_import_uldaq_really_fails_in_the_unloadable_environment(
@@ -207,3 +213,20 @@ def test_zero_alone_zeroes_the_prototype_rigs_board() -> None:
     proc = with_fake("zero", env={})
     out = harness.assert_ok(proc)
     assert out.startswith("sim://: every D/A output at 0 V (sim: simulated PR rig (prototype)")
+
+
+def test_only_usb_serial_ports_are_listed_as_bridges() -> None:
+    def port(device: str, vid: int | None, description: str, hwid: str) -> SimpleNamespace:
+        return SimpleNamespace(device=device, vid=vid, description=description, hwid=hwid)
+
+    ports = [
+        port("/dev/ttyS0", None, "n/a", "n/a"),
+        port("/dev/ttyUSB0", 0x0403, "FT232R USB UART", "USB VID:PID=0403:6001"),
+        port("/dev/ttyACM0", 0x2341, "Arduino Uno", "USB VID:PID=2341:0043"),
+    ]
+    assert [(s.url, s.description) for s in bridge_ports(ports)] == [
+        ("serial:///dev/ttyACM0", "Arduino Uno [USB VID:PID=2341:0043]"),
+        ("serial:///dev/ttyUSB0", "FT232R USB UART [USB VID:PID=0403:6001]"),
+    ]
+    none = bridge_ports(ports[:1])
+    assert [(s.url, s.description) for s in none] == [(None, NO_BRIDGE)]

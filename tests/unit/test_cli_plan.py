@@ -113,6 +113,9 @@ def test_check_config_prints_a_readable_table() -> None:
     assert result.returncode == 0, result.stderr
     for needle in ("tau_m", "34.36 ms", "0.07921 A", "2.83246 ozf*in/A", "sim://"):
         assert needle in result.stdout
+    # SI without the conversion's noise; a value in the same unit shown once
+    assert "│ 0.045 m " in result.stdout and "0.0449999" not in result.stdout
+    assert "23.25 ohm " in result.stdout and "(23.25 ohm)" not in result.stdout
 
 
 def test_help_does_not_import_numpy_pint_or_backends() -> None:

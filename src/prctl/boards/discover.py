@@ -7,8 +7,9 @@ entry without a URL says why and how to fix it.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.mcc.driver import capabilities, import_uldaq, inventory, listed, release
@@ -72,11 +73,34 @@ def mcc_devices(rig: RigConfig) -> list[Seen]:
     ]
 
 
+class _Port(Protocol):
+    """What pyserial's `ListPortInfo` tells of a port."""
+
+    device: str
+    description: str
+    hwid: str
+    vid: int | None
+
+
+#: what is listed when no port can be a bridge
+NO_BRIDGE = (
+    "no USB serial port: a bridge (USB ACM or a USB-serial adapter) shows up as "
+    "/dev/ttyACM* or /dev/ttyUSB* once plugged in"
+)
+
+
+def bridge_ports(ports: Iterable[_Port]) -> list[Seen]:
+    """The ports a serial bridge can be on: USB ones (a vendor id), never a PC's own UART
+    (`/dev/ttyS0`, which pyserial lists with nothing known: `n/a [n/a]`)."""
+    usb = sorted((p for p in ports if p.vid is not None), key=lambda p: str(p.device))
+    found = [Seen("serial", f"serial://{p.device}", f"{p.description} [{p.hwid}]") for p in usb]
+    return found or [Seen("serial", None, NO_BRIDGE)]
+
+
 def serial_ports() -> list[Seen]:
     from serial.tools.list_ports import comports
 
-    ports = sorted(comports(), key=lambda port: str(port.device))
-    return [Seen("serial", f"serial://{p.device}", f"{p.description} [{p.hwid}]") for p in ports]
+    return bridge_ports(comports())
 
 
 def discover(rig: RigConfig) -> list[Seen]:

@@ -27,6 +27,19 @@ MOTOR_UNITS: dict[str, tuple[str, str]] = {
 }
 
 
+def _si(value: float, unit: str) -> str:
+    """An SI value to 5 significant digits: the configs give 4 to 6 in the thesis's units,
+    so a 6th digit in SI is the conversion's noise (`0.0449999 m` for 1.77165 in)."""
+    return f"{value:.5g} {unit}".rstrip()
+
+
+def _both(value: float, si: str, thesis: str) -> str:
+    """The SI value, then the thesis's unit's, unless it is the same unit (`23.25 ohm`)."""
+    if si == thesis:
+        return _si(value, si)
+    return f"{_si(value, si)}  ({from_si(value, thesis):.6g} {thesis})"
+
+
 def _motor_rows(table: Table, theta: Motor, xoa: Motor) -> None:
     for field, (si, thesis) in MOTOR_UNITS.items():
         cells = []
@@ -35,7 +48,7 @@ def _motor_rows(table: Table, theta: Motor, xoa: Motor) -> None:
             if value is None:
                 cells.append("–")
             elif thesis:
-                cells.append(f"{value:.6g} {si}  ({from_si(value, thesis):.6g} {thesis})")
+                cells.append(_both(value, si, thesis))
             else:
                 cells.append(f"{value:.6g}")
         table.add_row(field, *cells)
@@ -83,7 +96,7 @@ def show_config(rig: RigConfig, derived: dict[str, Derived]) -> None:
         ("izz2", "kg*m**2", "ozf*in*s**2"),
     ):
         value = getattr(g, field)
-        geo.add_row(field, f"{value:.6g} {unit}", f"{from_si(value, thesis):.6g} {thesis}")
+        geo.add_row(field, _si(value, unit), f"{from_si(value, thesis):.6g} {thesis}")
     console.print(geo)
     motors = Table(title="motors")
     motors.add_column("")
