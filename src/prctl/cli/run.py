@@ -49,7 +49,7 @@ def run(
         typer.Option("--plot", help="draw the run's figures into RUN_DIR/figures (prctl plot)"),
     ] = False,
 ) -> None:
-    """Run one move (SPEC.md §7).
+    """Run one move as TRQJOHN.C ran it: measure, plan, confirm, play, settle.
 
     Exit 0 done; 1 aborted or failed (outputs zeroed, record kept); 2 bad input or the
     move declined at the prompt, nothing moved; 130 Ctrl-C during the move.
