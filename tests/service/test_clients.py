@@ -93,7 +93,7 @@ def test_move_without_x_and_y_sends_the_rigs_default(service: Service) -> None:
     result = client(service, "move", "--rig", str(service.rig), "--move-time", MOVE_TIME)
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
-    said = "target: picture point x 3.5 mm, y 3.5 mm (3.500 mm, 3.500 mm; the rig's default move)"
+    said = "target: picture point x 3.5 mm, y 3.5 mm (the rig's default move)"
     assert lines[1] == said and lines.count(said) == 2
     assert meta(Path(lines[-1]))["target"] == {
         "x_m": 3.5e-3,
@@ -106,7 +106,7 @@ def test_move_without_x_and_y_sends_the_rigs_default(service: Service) -> None:
 def test_move_with_socket_alone_moves_the_services_rig_to_its_default(service: Service) -> None:
     result = client(service, "move", "--move-time", MOVE_TIME)
     assert result.returncode == 0, result.stderr
-    assert "(3.500 mm, 3.500 mm; the rig's default move)" in result.stdout
+    assert "x 3.5 mm, y 3.5 mm (the rig's default move)" in result.stdout
     assert meta(Path(result.stdout.strip().splitlines()[-1]))["rig"] == "fast"
 
 

@@ -123,9 +123,9 @@ def test_the_operators_plain_command_plays_the_default_move(tmp_path: Path) -> N
     for name in ("table.csv", *(f"legacy/{f}" for f in TABLE_FILES + AD_FILES)):
         assert (default_dir / name).read_bytes() == (given_dir / name).read_bytes(), name
     # the confirmation and the summary both name the default move
-    said = "target: picture point x 3.5 mm, y 3.5 mm (3.500 mm, 3.500 mm; the rig's default move)"
+    said = "target: picture point x 3.5 mm, y 3.5 mm (the rig's default move)"
     assert default.stdout.count(said) == 2
-    given_said = "target: picture point x 3.5mm, y 3.5mm (3.500 mm, 3.500 mm; as given)"
+    given_said = "target: picture point x 3.5mm, y 3.5mm (as given)"
     assert given.stdout.count(given_said) == 2
     # results in the unit the target was typed in
     assert "picture point reached: x 3.5" in default.stdout and " mm, y 3.5" in default.stdout

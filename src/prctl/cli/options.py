@@ -150,10 +150,12 @@ class PicturePoint:
         return f"x {with_unit(self.x)}, y {with_unit(self.y)}"
 
     def describe(self) -> str:
-        """The target as the confirmation and the summary name it: as typed, and in SI."""
+        """The target as the confirmation and the summary name it: as typed, and in SI
+        unless it was typed in millimetres."""
         where = "the rig's default move" if self.is_default else "as given"
-        si = f"{self.x_m * 1e3:.3f} mm, {self.y_m * 1e3:.3f} mm"
-        return f"target: picture point {self.typed()} ({si}; {where})"
+        if self.unit != "mm":
+            where = f"{self.x_m * 1e3:.3f} mm, {self.y_m * 1e3:.3f} mm; {where}"
+        return f"target: picture point {self.typed()} ({where})"
 
 
 def given_point(x: str | None, y: str | None) -> PicturePoint | None:

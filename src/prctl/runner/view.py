@@ -56,6 +56,20 @@ def live_table(p: Progress) -> Any:
     return Group(head, joints, timing)
 
 
+def _warm_up() -> None:
+    """Draw one frame into nothing before the loop runs: rich's first frame imports and
+    builds its tables (tens of ms holding the interpreter's lock), which in the drawing
+    thread would make the loop's tick late enough to abort the move."""
+    import io
+
+    from rich.console import Console
+    from rich.live import Live
+
+    console = Console(file=io.StringIO(), width=80, force_terminal=True)
+    with Live(console=console, auto_refresh=False, transient=True) as live:
+        live.update(live_table(Progress("move", ticks=1)), refresh=True)
+
+
 class LiveView:
     """A context manager drawing the latest progress from its own thread.
 
@@ -111,11 +125,7 @@ class LiveView:
 
     def __enter__(self) -> LiveView:
         if self.interactive:
-            # Imported here, before the loop runs: an import in the drawing thread holds
-            # the interpreter's lock long enough to make a tick late.
-            import rich.live
-            import rich.progress_bar
-            import rich.table  # noqa: F401
+            _warm_up()
         self._thread.start()
         return self
 
