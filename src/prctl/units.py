@@ -274,3 +274,42 @@ def _finite(si: float, value: object, key: str | None, source: str | None) -> fl
 def from_si(value: float, unit: str) -> float:
     """Express an SI value in `unit` (for the legacy files and the thesis's tables)."""
     return value / _target(unit)[0]
+
+
+#: the length unit an operator is shown when they typed a bare number (the CLI's default)
+DEFAULT_LENGTH_UNIT = "in"
+
+
+#: the finest length shown in the operator's unit
+SHOWN_RESOLUTION_M = 10e-6
+
+
+def typed_length_unit(text: str | None) -> str:
+    """The unit a length was typed in (`3.5 mm` -> `mm`), to show results the same way.
+
+    A bare number, or anything but one plain unit name, falls back to inches.
+    """
+    try:
+        _, factors = parse_quantity(text or "")
+    except GrammarError:
+        return DEFAULT_LENGTH_UNIT
+    if factors is None or len(factors) != 1 or factors[0][1] != 1:
+        return DEFAULT_LENGTH_UNIT
+    name = factors[0][0]
+    try:
+        return name if _si_factor(factors)[1] == _target("m")[1] else DEFAULT_LENGTH_UNIT
+    except GrammarError:
+        return DEFAULT_LENGTH_UNIT
+
+
+def shown_length(metres: float, unit: str = DEFAULT_LENGTH_UNIT) -> str:
+    """A length for a person, `0.1378 in (3.500 mm)`: in `unit` to 10 µm (the A/D resolves
+    tens of micrometres, more digits are noise), then in SI's mm to the micrometre."""
+    if not math.isfinite(metres):
+        return "n/a"
+    si = f"{round(metres * 1e3, 3) + 0.0:.3f} mm"  # rounded, + 0.0: no "-0.000"
+    if unit == "mm":
+        return si
+    per_unit = _target(unit)[0]
+    decimals = max(0, math.ceil(-math.log10(SHOWN_RESOLUTION_M / per_unit)))
+    return f"{round(metres / per_unit, decimals) + 0.0:.{decimals}f} {unit} ({si})"

@@ -113,6 +113,9 @@ def test_check_config_prints_a_readable_table() -> None:
     assert result.returncode == 0, result.stderr
     for needle in ("tau_m", "34.36 ms", "0.07921 A", "2.83246 ozf*in/A", "sim://"):
         assert needle in result.stdout
+    # SI without the conversion's noise; a value in the same unit shown once
+    assert "│ 0.045 m " in result.stdout and "0.0449999" not in result.stdout
+    assert "23.25 ohm " in result.stdout and "(23.25 ohm)" not in result.stdout
 
 
 def test_help_does_not_import_numpy_pint_or_backends() -> None:
@@ -153,8 +156,9 @@ def test_plan_without_x_and_y_is_the_rigs_default_move(tmp_path: Path) -> None:
     files = _files(tmp_path / "default")
     assert "table.csv" in files and len(files) == 1 + len(TABLE_FILES)
     assert files == _files(tmp_path / "given")
-    assert "target: picture point x 1 in, y 1 in (the rig's default move)" in default.stdout
-    assert "(as given)" in given.stdout
+    said = "target: picture point x 1 in, y 1 in (25.400 mm, 25.400 mm; the rig's default move)"
+    assert said in default.stdout
+    assert "; as given)" in given.stdout
 
 
 @pytest.mark.parametrize(("args", "missing"), [(["--x", "1"], "--y"), (["--y", "1"], "--x")])
