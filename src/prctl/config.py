@@ -80,6 +80,9 @@ BOUNDS: Final[dict[str, Bound]] = {
     "theta_sensor_gain": Bound(1e-6, 1e2, signed=True),  # rad/V
     "xoa_sensor_gain": Bound(1e-9, 1.0, signed=True),  # m/V
     "pid_gain": Bound(0.0, 1e9),  # V per rad or m (per s, times s)
+    "cutoff": Bound(0.1, 1e4),  # Hz: the PID's derivative filter
+    "angle_tolerance": Bound(1e-7, 1.0),  # rad: where the settle counts theta as landed
+    "position_tolerance": Bound(1e-9, 0.1),  # m: the same for xoa
     "volts": Bound(-100.0, 100.0),  # V: the A/D and D/A ranges
     "amp_gain": Bound(1e-2, 1e3),  # the amplifier's volts per D/A volt
     "bits": Bound(8, 24),  # the converters' resolution
@@ -213,24 +216,40 @@ class Motor(_Strict):
         return self
 
 
+#: the derivative filter's cut-off when a config gives none (a pot's noise is white;
+#: the loop's crossover is near 5 Hz, so 20 Hz costs it little phase)
+DERIVATIVE_CUTOFF = 20.0
+
+
 class Pid(_Strict):
-    """Feedback gains on the joint error, in motor volts (before the amplifier's 1/2)."""
+    """Feedback on the joint, in motor volts (before the amplifier's 1/2).
+
+    `kd` acts on the measurement filtered at `derivative_cutoff` (Hz); `tolerance` is
+    how close the settle counts the joint as landed (None: one A/D count of its pot);
+    `friction_compensation` adds the motor's Coulomb friction in the direction the
+    correction pushes while holding.
+    """
 
     kp: float
     ki: float
     kd: float
+    derivative_cutoff: Annotated[float, _quantity("Hz", "cutoff")] = DERIVATIVE_CUTOFF
+    tolerance: float | None = None
+    friction_compensation: bool = True
 
 
 class ThetaPid(Pid):
     kp: Annotated[float, _quantity("V/rad", "pid_gain")]
     ki: Annotated[float, _quantity("V/(rad*s)", "pid_gain")]
     kd: Annotated[float, _quantity("V*s/rad", "pid_gain")]
+    tolerance: Annotated[float, _quantity("rad", "angle_tolerance")] | None = None
 
 
 class XoaPid(Pid):
     kp: Annotated[float, _quantity("V/m", "pid_gain")]
     ki: Annotated[float, _quantity("V/(m*s)", "pid_gain")]
     kd: Annotated[float, _quantity("V*s/m", "pid_gain")]
+    tolerance: Annotated[float, _quantity("m", "position_tolerance")] | None = None
 
 
 class Axis(_Strict):

@@ -195,9 +195,17 @@ def test_feedforward_and_pid_differ_only_by_the_correction(rig: RigConfig, tmp_p
     ff, _ = move(rig, tmp_path / "ff")
     pid, _ = move(rig, tmp_path / "pid", mode="pid")
     a, b = samples(ff.run_dir), samples(pid.run_dir)
-    # tracking exactly: the correction is only rounding
-    assert b["u_theta_v"] == pytest.approx(a["u_theta_v"], abs=1e-6)
-    assert b["u_xoa_v"] == pytest.approx(a["u_xoa_v"], abs=1e-4)
+    # tracking exactly, the joints land at once: the pid's settle ends after the final
+    # pose's window, the feedforward's runs its whole settle time
+    landed = read_meta(pid.run_dir)["settle"]
+    assert landed["ended"] == "landed" and landed["time_s"] == pytest.approx(0.1)
+    n = len(b["t_s"])
+    assert n == rig.control.move_time / rig.control.period + 1 + 10 < len(a["t_s"])
+    # the correction is rounding and the derivative filter's lag behind the plan's
+    # velocity: less than one D/A count in motor volts
+    count = (rig.daq.ao_range[1] - rig.daq.ao_range[0]) / 2**rig.daq.ao_bits * rig.daq.amp_gain
+    assert b["u_theta_v"] == pytest.approx(a["u_theta_v"][:n], abs=count)
+    assert b["u_xoa_v"] == pytest.approx(a["u_xoa_v"][:n], abs=count)
 
 
 def assert_kept_until(result: RunResult, board: FakeBoard, ticks: int) -> dict[str, Any]:

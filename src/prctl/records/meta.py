@@ -22,12 +22,14 @@ from prctl.plan.inverse_model import CommandTable
 from prctl.records.buffer import COLUMNS
 from prctl.records.schema import (
     PHASES,
+    CountsMeta,
     ErrorMeta,
     FinalMeta,
     Meta,
     Mode,
     ReachedMeta,
     RunStatus,
+    SettleMeta,
     StartMeta,
     TimingMeta,
 )
@@ -110,6 +112,8 @@ def final_meta(
     final: FinalMeta | None,
     reached: ReachedMeta,
     error: ErrorMeta | None,
+    counts: CountsMeta | None,
+    settle: SettleMeta | None,
     timing: dict[str, Any],
     clipped: tuple[int, int],
     rt: dict[str, Any],
@@ -129,6 +133,10 @@ def final_meta(
     done["reached"] = reached
     if error is not None:
         done["error_pu"] = error
+    if counts is not None:
+        done["error_counts"] = counts
+    if settle is not None:
+        done["settle"] = settle
     done["timing"] = cast(TimingMeta, meta["timing"] | timing)
     done["clipped_samples"] = {"theta": clipped[0], "xoa": clipped[1], "total": sum(clipped)}
     done["rt"] = rt

@@ -88,6 +88,22 @@ class ErrorMeta(TypedDict):
     y: float | None
 
 
+class CountsMeta(TypedDict):
+    """Final minus planned joint, in A/D counts of its pot (signed)."""
+
+    theta: float | None
+    xoa: float | None
+
+
+class SettleMeta(TypedDict):
+    """How the pid mode's settle ended: `landed` (both joints within their tolerance,
+    after `time_s` of settle) or `time_limit` (the config's settle time ran out)."""
+
+    ended: Literal["landed", "time_limit"] | None
+    time_s: float | None
+    tolerance: dict[str, float]
+
+
 class TimingMeta(TypedDict):
     period_s: float
     ticks: int
@@ -159,6 +175,8 @@ class Meta(TypedDict):
     times: TimesMeta
     pid: NotRequired[dict[str, dict[str, Any]]]
     reached: NotRequired[ReachedMeta]
+    error_counts: NotRequired[CountsMeta]
+    settle: NotRequired[SettleMeta]
     rt: NotRequired[dict[str, Any]]
     problems: NotRequired[list[str]]
 

@@ -37,14 +37,15 @@ from prctl.records.schema import (
     Mode,
     ReachedMeta,
     RunStatus,
+    SettleMeta,
     meta_to_json,
 )
 from prctl.records.tablefile import save_table
 from prctl.records.writer import SampleWriter, create_run_dir, json_ready, write_json_atomic
 from prctl.runner.abort import AbortRequest
-from prctl.runner.control import control_law
+from prctl.runner.control import ControlLaw, control_law
 from prctl.runner.loop import FixedRateLoop
-from prctl.runner.outcome import final_pose, picture_error, reached
+from prctl.runner.outcome import error_counts, final_pose, picture_error, reached
 from prctl.runner.progress import Progress, ProgressCallback
 from prctl.runner.rt import RtReport, realtime
 from prctl.runner.safety import SafetyMonitor
@@ -192,7 +193,7 @@ def _play(
     outcome = _Outcome()
     try:
         with realtime(options.rt_priority, [writer.native_id, *options.helper_threads]) as rt:
-            _run_loop(loop, law.schedule.ticks, tick, abort, outcome)
+            _run_loop(loop, law, tick, abort, outcome)
             zero_error = _zero(board)
     finally:
         writer.close()
@@ -214,11 +215,16 @@ def _play(
 
 
 def _run_loop(
-    loop: FixedRateLoop, ticks: int, tick: MoveTick, abort: AbortRequest, outcome: _Outcome
+    loop: FixedRateLoop, law: ControlLaw, tick: MoveTick, abort: AbortRequest, outcome: _Outcome
 ) -> None:
-    """Run the loop and turn every way it can end into the outcome (never raises)."""
+    """Run the loop and turn every way it can end into the outcome (never raises); a
+    settle whose joints have landed ends the loop early, as a completed move."""
+
+    def stop() -> bool:
+        return abort.is_set() or law.settled
+
     try:
-        if not loop.run(ticks, tick, abort.is_set):
+        if not loop.run(law.schedule.ticks, tick, stop) and abort.is_set():
             outcome.stop(RunStatus.ABORTED, abort.reason or "abort requested", abort.exit_code)
     except SafetyError as exc:
         outcome.stop(RunStatus.ABORTED, str(exc))
@@ -265,12 +271,15 @@ def _finish(
     start = planned.start.pose
     final: FinalMeta | None = None
     error: ErrorMeta | None = None
+    counts = None
     progress: ReachedMeta = {"theta": None, "xoa": None}
+    planned_end = Pose(float(tr.theta[-1]), float(tr.xoa[-1]))
     if measured is not None:
         pose, used = measured
         final = {"theta_rad": pose.theta, "xoa_m": pose.xoa, "samples": used}
         error = picture_error(rig, target.x_m, target.y_m, pose).as_meta()
-        progress = _reached(rig, start, Pose(float(tr.theta[-1]), float(tr.xoa[-1])), pose)
+        counts = error_counts(rig, planned_end, pose)
+        progress = _reached(rig, start, planned_end, pose)
     timing = {
         "ticks": samples.count,
         "overruns": loop.overruns,
@@ -284,12 +293,29 @@ def _finish(
         final=final,
         reached=progress,
         error=error,
+        counts=counts,
+        settle=_settle(rig, tick.law, outcome.status),
         timing=timing,
         clipped=(tick.clipped[0], tick.clipped[1]),
         rt=rt.as_dict(),
         outputs_zeroed=zeroed,
         problems=outcome.problems,
     )
+
+
+def _settle(rig: RigConfig, law: ControlLaw, status: RunStatus) -> SettleMeta | None:
+    """How the pid mode's settle ended (None in feedforward mode: it always runs out)."""
+    if law.pids is None:
+        return None
+    tolerance = {"theta_rad": law.landing[0].tolerance, "xoa_m": law.landing[1].tolerance}
+    period = rig.control.period
+    if law.landed_at is not None:
+        time_s = (law.landed_at - law.schedule.move_ticks + 1) * period
+        return {"ended": "landed", "time_s": time_s, "tolerance": tolerance}
+    if status is RunStatus.COMPLETED:
+        time_s = (law.schedule.ticks - law.schedule.move_ticks) * period
+        return {"ended": "time_limit", "time_s": time_s, "tolerance": tolerance}
+    return {"ended": None, "time_s": None, "tolerance": tolerance}
 
 
 def _reached(rig: RigConfig, start: Pose, planned: Pose, final: Pose) -> ReachedMeta:

@@ -11,7 +11,8 @@ from numpy.typing import NDArray
 from prctl.config import RigConfig
 from prctl.plan.planner import Pose
 from prctl.records import buffer as col
-from prctl.records.schema import ErrorMeta
+from prctl.records.schema import CountsMeta, ErrorMeta
+from prctl.runner.sensors import ai_lsb
 
 #: settle samples averaged for the final pose (0.1 s at 100 Hz)
 FINAL_SAMPLES = 10
@@ -56,3 +57,13 @@ def reached(start: float, planned_end: float, final: float, resolution: float) -
     if abs(planned) < resolution:
         return None
     return (final - start) / planned
+
+
+def error_counts(rig: RigConfig, planned: Pose, final: Pose) -> CountsMeta:
+    """Each joint's final error in A/D counts of its pot: the sensor's own resolution
+    (one count of the prototype's rotation pot is about 25 µm at the picture point)."""
+    lsb = ai_lsb(rig)
+    return {
+        "theta": (final.theta - planned.theta) / (abs(rig.theta.sensor_gain) * lsb),
+        "xoa": (final.xoa - planned.xoa) / (abs(rig.xoa.sensor_gain) * lsb),
+    }
