@@ -83,3 +83,22 @@ def test_a_completed_move_with_a_stuck_axis_says_so() -> None:
     text = "\n".join(summary_lines(meta(reached={"theta": 0.03, "xoa": 1.0})))
     assert "warning: theta covered only 3 % of its planned travel" in text
     assert "xoa covered" not in text
+
+
+def test_summary_gives_the_error_in_counts_and_how_the_settle_ended() -> None:
+    tolerance = {"theta_rad": 5.6e-4, "xoa_m": 4.06e-6}
+    landed = summary_lines(
+        meta(
+            mode="pid",
+            error_counts={"theta": 0.4, "xoa": -1.26},
+            settle={"ended": "landed", "time_s": 0.31, "tolerance": tolerance},
+        )
+    )
+    assert "error in A/D counts: theta +0.4, xoa -1.3" in landed
+    assert "settle: landed after 0.31 s (theta within 0.56 mrad, xoa within 4.06 µm)" in landed
+    timed_out = summary_lines(
+        meta(mode="pid", settle={"ended": "time_limit", "time_s": 1.0, "tolerance": tolerance})
+    )
+    assert any(line.startswith("settle: time limit of 1.00 s reached") for line in timed_out)
+    plain = summary_lines(meta())
+    assert not any(line.startswith("settle:") or "A/D counts" in line for line in plain)

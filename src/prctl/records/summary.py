@@ -19,6 +19,10 @@ def _ms(seconds: Any) -> str:
     return "n/a" if seconds is None else f"{seconds * 1e3:.3f} ms"
 
 
+def _counts(value: Any) -> str:
+    return "n/a" if value is None else f"{value:+.1f}"
+
+
 def _pct(value: Any) -> str:
     return "n/a (target 0)" if value is None else f"{value * 100:+.2f} %"
 
@@ -41,6 +45,23 @@ def summary_lines(meta: Meta) -> list[str]:
         )
         error = meta["error_pu"]
         lines.append(f"error per unit: x {_pct(error['x'])}, y {_pct(error['y'])}")
+        counts = optional(lambda: meta["error_counts"])
+        if counts is not None:
+            lines.append(
+                f"error in A/D counts: theta {_counts(counts['theta'])}, "
+                f"xoa {_counts(counts['xoa'])}"
+            )
+    settle = optional(lambda: meta["settle"])
+    if settle is not None and settle["ended"] is not None:
+        tol = settle["tolerance"]
+        within = (
+            f"theta within {tol['theta_rad'] * 1e3:.3g} mrad, "
+            f"xoa within {tol['xoa_m'] * 1e6:.3g} µm"
+        )
+        if settle["ended"] == "landed":
+            lines.append(f"settle: landed after {settle['time_s']:.2f} s ({within})")
+        else:
+            lines.append(f"settle: time limit of {settle['time_s']:.2f} s reached before {within}")
     # Only a move that ran to its end can tell a stuck axis from an interrupted one.
     reached = optional(lambda: meta["reached"]) if status is RunStatus.COMPLETED else None
     covered = [] if reached is None else [("theta", reached["theta"]), ("xoa", reached["xoa"])]
