@@ -21,6 +21,7 @@ from prctl.cli.plot import plot
 from prctl.cli.run import run
 from prctl.cli.serve import serve
 from prctl.cli.status import status
+from prctl.cli.tune import tune
 from prctl.cli.zero import zero
 
 app = typer.Typer(
@@ -32,6 +33,7 @@ app = typer.Typer(
 )
 app.command("plan")(plan)
 app.command("check-config")(check_config)
+app.command("tune")(tune)
 app.command("run")(run)
 app.command("boards")(boards)
 app.command("zero")(zero)

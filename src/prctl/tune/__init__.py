@@ -1,0 +1,1 @@
+"""`prctl tune`: PID gains derived from the rig's motor model (`gains`)."""
