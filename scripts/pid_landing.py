@@ -1,96 +1,65 @@
-"""How close `--mode pid` lands, beside the feedforward alone, as JSON (virtual time).
+"""How close `--mode pid` lands, shipped gains beside gains from the plant's model (JSON).
 
-For each plant (sim:// URL) and target, one move per mode on the simulated board; the
-figures are the errors per unit (SPEC.md §7.6) and the worst of them. The gains are the
-rig config's unless `--theta-pid` / `--xoa-pid` give others (SI: V/rad, V/(rad*s),
-V*s/rad and V/m, V/(m*s), V*s/m), which is how the shipped defaults were chosen:
+A grid of set points (8 per rig) × plants (the overlays of `prctl.tune.landing.PLANTS`,
+each on the sim:// board with `plant=`) × pot noise levels (fixed seeds), in virtual
+time. Per plant, gains and noise it prints the worst final error in A/D counts and per
+unit, the longest settle, and how many moves stick-slipped to a stop more than 2 counts
+off their plan; `--moves` adds every move. "shipped" is the rig config's gains,
+"model" those `prctl tune --rig RIG --plant PLANT` proposes:
 
-    python scripts/pid_landing.py --rig prototype --theta-pid 600,3000,10
+    python scripts/pid_landing.py [--plant prototype-a] [--noise 0,0.001] [--moves]
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
 import json
-import tempfile
-from pathlib import Path
 from typing import Any
 
-from prctl.boards.registry import open_board
-from prctl.clock import VirtualClock
-from prctl.config import RigConfig, load_rig, validate_rig
-from prctl.records.schema import MODES
-from prctl.runner import MoveOptions, Target, run_move
+from prctl.config import load_rig
+from prctl.tune.landing import PLANTS, TARGETS, Landing, land, model_tuned
 
-INCH = 0.0254
-#: targets (in) inside both axes' reach whose tables the D/A does not clip
-TARGETS = {
-    "prototype": [(0.1378, 0.1378), (0.2, -0.1), (-0.15, 0.25), (0.05, -0.3)],
-    "model": [(1.0, 1.0), (1.5, -1.0), (-1.0, 2.0), (0.5, -2.5)],
-}
-PLANTS = (
-    "sim://?plant={rig}-tables",
-    "sim://?plant={rig}-tables&noise=0.002&seed=1",
-    "sim://?noise=0.002&seed=3",
-)
-UNITS = {"theta": ("V/rad", "V/(rad*s)", "V*s/rad"), "xoa": ("V/m", "V/(m*s)", "V*s/m")}
+NOISE = (0.0, 0.001, 0.002)
+SEED = 1
 
 
-def with_gains(rig: RigConfig, axis: str, gains: str | None) -> RigConfig:
-    if gains is None:
-        return rig
-    raw = copy.deepcopy(rig.raw)
-    values = [float(v) for v in gains.split(",")]
-    raw[axis]["pid"] = {
-        k: f"{v} {u}" for k, v, u in zip(("kp", "ki", "kd"), values, UNITS[axis], strict=True)
+def summary(moves: list[Landing]) -> dict[str, Any]:
+    settles = [m.settle_s for m in moves if m.settle_s is not None]
+    return {
+        "worst_counts": round(max(m.worst_counts for m in moves), 2),
+        "worst_pu": round(max(m.worst_pu for m in moves), 5),
+        "settle_max_s": max(settles) if settles else None,
+        "settle_time_limit": sum(m.settle == "time_limit" for m in moves),
+        "stick_slip": sum(m.stuck for m in moves),
+        "moves": len(moves),
     }
-    return validate_rig(raw, f"{rig.source} with {axis}.pid = {gains}")
-
-
-def landing(rig: RigConfig, url: str, x: float, y: float, mode: str, runs: Path) -> dict[str, Any]:
-    clock = VirtualClock()
-    options = MoveOptions(mode="pid" if mode == "pid" else "feedforward", runs_dir=runs)
-    with open_board(url, rig, clock) as board:
-        result = run_move(rig, board, clock, Target(x * INCH, y * INCH), options)
-    error = result.meta["error_pu"]
-    return {"status": result.status, "error_x": error["x"], "error_y": error["y"]}
-
-
-def worst(rows: list[dict[str, Any]]) -> float:
-    return max(
-        abs(r[k] or 0.0) if r["status"] == "completed" else float("inf")
-        for r in rows
-        for k in ("error_x", "error_y")
-    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--rig", default="prototype", choices=sorted(TARGETS))
-    parser.add_argument("--theta-pid", help="KP,KI,KD for theta (SI)")
-    parser.add_argument("--xoa-pid", help="KP,KI,KD for xoa (SI)")
+    parser.add_argument("--plant", action="append", choices=sorted(PLANTS))
+    parser.add_argument("--noise", help="comma-separated pot noise levels, V (default 0,1,2 mV)")
+    parser.add_argument("--moves", action="store_true", help="print every move too")
     args = parser.parse_args()
-    rig = with_gains(with_gains(load_rig(args.rig), "theta", args.theta_pid), "xoa", args.xoa_pid)
-    report: dict[str, Any] = {
-        "rig": args.rig,
-        "gains": {axis: getattr(rig, axis).pid.model_dump() for axis in ("theta", "xoa")},
-        "moves": [],
-    }
-    with tempfile.TemporaryDirectory() as runs:
-        for plant in PLANTS:
-            url = plant.format(rig=args.rig)
-            for x, y in TARGETS[args.rig]:
-                for mode in MODES:
-                    row = landing(rig, url, x, y, mode, Path(runs))
-                    report["moves"].append(
-                        {"board": url, "x_in": x, "y_in": y, "mode": mode, **row}
-                    )
-    for mode in MODES:
-        report[f"worst_{mode}"] = worst([m for m in report["moves"] if m["mode"] == mode])
-    print(json.dumps(report, indent=2))
+    noises = NOISE if args.noise is None else tuple(float(v) for v in args.noise.split(","))
+    report: list[dict[str, Any]] = []
+    for plant in args.plant or PLANTS:
+        rig_name = PLANTS[plant]
+        for gains, rig in (("shipped", load_rig(rig_name)), ("model", model_tuned(plant))):
+            for noise in noises:
+                url = f"sim://?plant={plant}&noise={noise}&seed={SEED}"
+                moves = [land(rig, url, target) for target in TARGETS[rig_name]]
+                row: dict[str, Any] = {"plant": plant, "gains": gains, "noise_v": noise}
+                row |= summary(moves)
+                if args.moves:
+                    row["each"] = [
+                        {"x_in": t[0], "y_in": t[1], **vars(m)}
+                        for t, m in zip(TARGETS[rig_name], moves, strict=True)
+                    ]
+                report.append(row)
+                print(json.dumps(row), flush=True)
 
 
 if __name__ == "__main__":
