@@ -36,4 +36,7 @@ def test_the_shipped_gains_stick_slip_on_a_motor_they_were_not_tuned_for() -> No
     # the failure issue 17 starts from, so that the test above is not vacuous
     rig = load_rig("prototype")
     url = "sim://?plant=prototype-a&noise=0.001&seed=1"
-    assert any(land(rig, url, target).stuck for target in TARGETS["prototype"])
+    moves = [land(rig, url, target) for target in TARGETS["prototype"]]
+    assert any(m.stuck for m in moves)
+    # and the record says the settle ran out rather than landed
+    assert all(m.settle == "time_limit" for m in moves if m.stuck)

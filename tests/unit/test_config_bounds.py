@@ -107,6 +107,22 @@ CASES = [
         f'name = "{"a" * 400}"',
         r"name: 'aaaa.*\(400 characters\) is not a safe",
     ),
+    (
+        'kd = "10 V*s/rad"',
+        'kd = "10 V*s/rad"\nderivative_cutoff = "1 MHz"',
+        r"theta\.pid\.derivative_cutoff: 1e\+06 Hz is outside the allowed range \[0.1, 10000\]",
+    ),
+    (
+        'kd = "10 V*s/rad"',
+        'kd = "10 V*s/rad"\ntolerance = "1 mm"',
+        r"theta\.pid\.tolerance: '1 mm' has the wrong dimension",
+    ),
+    ('kd = "300 V*s/m"', 'kd = "300 V*s/m"\ntolerance = "1 m"', r"xoa\.pid\.tolerance: 1 m is"),
+    (
+        'kd = "10 V*s/rad"',
+        'kd = "10 V*s/rad"\ntolerance = "2 mrad"\nderivative_cutoff = "5 Hz"',
+        None,
+    ),
     ('name = "prototype"', 'name = "../../etc"', r"name: '\.\./\.\./etc' is not a safe name"),
     ('name = "prototype"', 'name = ".hidden"', r"name: '\.hidden' is not a safe name: use 1 to 64"),
     ('name = "prototype"', 'name = ""', r"name: '' is not a safe name"),

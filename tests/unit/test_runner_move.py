@@ -199,6 +199,11 @@ def test_feedforward_and_pid_differ_only_by_the_correction(rig: RigConfig, tmp_p
     # pose's window, the feedforward's runs its whole settle time
     landed = read_meta(pid.run_dir)["settle"]
     assert landed["ended"] == "landed" and landed["time_s"] == pytest.approx(0.1)
+    assert "settle" not in read_meta(ff.run_dir)
+    # following the plan exactly, both end on it: well within a count of each pot
+    for run in (ff, pid):
+        counts = read_meta(run.run_dir)["error_counts"]
+        assert abs(counts["theta"]) < 0.5 and abs(counts["xoa"]) < 0.5
     n = len(b["t_s"])
     assert n == rig.control.move_time / rig.control.period + 1 + 10 < len(a["t_s"])
     # the correction is rounding and the derivative filter's lag behind the plan's

@@ -98,8 +98,10 @@ def initial_meta(
     }
     if mode == "pid":
         meta["pid"] = {
-            "theta": rig.theta.pid.model_dump() | {"units": "V/rad, V/(rad*s), V*s/rad"},
-            "xoa": rig.xoa.pid.model_dump() | {"units": "V/m, V/(m*s), V*s/m"},
+            "theta": rig.theta.pid.model_dump()
+            | {"units": "V/rad, V/(rad*s), V*s/rad; derivative_cutoff Hz, tolerance rad"},
+            "xoa": rig.xoa.pid.model_dump()
+            | {"units": "V/m, V/(m*s), V*s/m; derivative_cutoff Hz, tolerance m"},
         }
     return meta
 
