@@ -69,8 +69,8 @@ def tune(
     """Print PID gains derived from the rig's motor model; --write writes them."""
     from prctl.config import with_plant
     from prctl.errors import ConfigError
-    from prctl.identify.rigfile import Replacement, write_rig
-    from prctl.tune.gains import GAIN_UNITS, OMEGA_T, gain_values, model_gains
+    from prctl.identify.rigfile import write_rig
+    from prctl.tune.gains import GAIN_UNITS, OMEGA_T, gain_replacements, gain_values, model_gains
 
     base = options.rig(rig)
     model = base if plant is None else with_plant(base, plant)
@@ -88,12 +88,7 @@ def tune(
         typer.echo(f"{dotted:<14} {f'{current:.6g} {unit}':>22} {f'{value:.6g} {unit}':>22}")
     if write is None:
         return
-    note = "from the motor model (prctl tune)"
-    replacements = {
-        dotted: Replacement(value, GAIN_UNITS[axis][key], note)
-        for dotted, value in proposed.items()
-        for axis, _, key in [dotted.split(".")]
-    }
+    replacements = gain_replacements(gains, "from the motor model (prctl tune)")
     header = [f"Written by prctl tune from {model.source}: PID gains from the motor model."]
     if plant is not None:
         replacements |= _motor_replacements(base, model, plant)

@@ -33,6 +33,7 @@ import copy
 from dataclasses import dataclass
 
 from prctl.config import Motor, RigConfig, validate_rig
+from prctl.identify.rigfile import Replacement
 from prctl.plant.dynamics import Drive, Drives
 
 #: the closed loop's pole magnitude times the sampling period
@@ -97,6 +98,16 @@ def gain_values(gains: RigGains) -> dict[str, float]:
         f"{axis}.pid.{key}": getattr(getattr(gains, axis), key)
         for axis, units in GAIN_UNITS.items()
         for key in units
+    }
+
+
+def gain_replacements(gains: RigGains, note: str) -> dict[str, Replacement]:
+    """The gains as rig-file replacements (`identify.rigfile.write_rig`), each with `note`:
+    what `prctl tune --write` writes, and what `prctl identify` adds to the motor values."""
+    return {
+        dotted: Replacement(value, GAIN_UNITS[axis][key], note)
+        for dotted, value in gain_values(gains).items()
+        for axis, _, key in [dotted.split(".")]
     }
 
 
