@@ -24,6 +24,7 @@ from prctl.cli.plot import plot
 from prctl.cli.run import run
 from prctl.cli.serve import serve
 from prctl.cli.status import status
+from prctl.cli.tune import tune
 from prctl.cli.zero import zero
 
 
@@ -97,6 +98,7 @@ def _options(
 for _name, _command in (
     ("plan", plan),
     ("check-config", check_config),
+    ("tune", tune),
     ("run", run),
     ("boards", boards),
     ("zero", zero),

@@ -22,6 +22,7 @@ from prctl.plan.inverse_model import CommandTable
 from prctl.records.buffer import COLUMNS
 from prctl.records.schema import (
     PHASES,
+    CountsMeta,
     ErrorMeta,
     FinalMeta,
     Meta,
@@ -29,6 +30,7 @@ from prctl.records.schema import (
     PlannedMeta,
     ReachedMeta,
     RunStatus,
+    SettleMeta,
     StartMeta,
     TargetMeta,
     TimingMeta,
@@ -104,8 +106,10 @@ def initial_meta(
     }
     if mode == "pid":
         meta["pid"] = {
-            "theta": rig.theta.pid.model_dump() | {"units": "V/rad, V/(rad*s), V*s/rad"},
-            "xoa": rig.xoa.pid.model_dump() | {"units": "V/m, V/(m*s), V*s/m"},
+            "theta": rig.theta.pid.model_dump()
+            | {"units": "V/rad, V/(rad*s), V*s/rad; derivative_cutoff Hz, tolerance rad"},
+            "xoa": rig.xoa.pid.model_dump()
+            | {"units": "V/m, V/(m*s), V*s/m; derivative_cutoff Hz, tolerance m"},
         }
     return meta
 
@@ -118,6 +122,8 @@ def final_meta(
     final: FinalMeta | None,
     reached: ReachedMeta,
     error: ErrorMeta | None,
+    counts: CountsMeta | None,
+    settle: SettleMeta | None,
     timing: dict[str, Any],
     clipped: tuple[int, int],
     rt: dict[str, Any],
@@ -137,6 +143,10 @@ def final_meta(
     done["reached"] = reached
     if error is not None:
         done["error_pu"] = error
+    if counts is not None:
+        done["error_counts"] = counts
+    if settle is not None:
+        done["settle"] = settle
     done["timing"] = cast(TimingMeta, meta["timing"] | timing)
     done["clipped_samples"] = {"theta": clipped[0], "xoa": clipped[1], "total": sum(clipped)}
     done["rt"] = rt
