@@ -60,6 +60,8 @@ class Bound:
 #: a unit off by 10**6) is refused by `check-config` instead of failing at run time. The
 #: time bounds are the loop's: a 1-100 ms period, a move and a settle of at most 60 s
 #: (the sample buffer is sized by them before the move) and at most 10 000 start samples.
+#: the longest move anything accepts (a config, the command line, the service's API)
+MAX_MOVE_TIME_S: Final = 60.0
 BOUNDS: Final[dict[str, Bound]] = {
     "length": Bound(1e-4, 10.0),  # m: l1, l2
     "position": Bound(-10.0, 10.0),  # m: x_camera, xoa_home, xoa offset and travel
@@ -85,7 +87,7 @@ BOUNDS: Final[dict[str, Bound]] = {
     "bits": Bound(8, 24),  # the converters' resolution
     "channel": Bound(0, 255),
     "period": Bound(1e-3, 0.1),  # s
-    "move_time": Bound(2e-3, 60.0),  # s
+    "move_time": Bound(2e-3, MAX_MOVE_TIME_S),  # s
     "settle_time": Bound(0.0, 60.0),  # s
     "start_samples": Bound(1, 10_000),
     "stiction_ticks": Bound(0, 1_000),

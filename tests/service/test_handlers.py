@@ -7,7 +7,8 @@ import json
 import pytest
 
 from prctl import units
-from prctl.service.handlers import MAX_MOVE_TIME_S, parse_move
+from prctl.config import MAX_MOVE_TIME_S
+from prctl.service.handlers import parse_move
 from prctl.service.protocol import MoveRequest, RequestError, parse_request
 from prctl.units import MAX_LENGTH
 

@@ -48,14 +48,26 @@ def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) ->
 
 
 def main() -> None:
-    from prctl.errors import EXIT_INTERRUPTED, PrctlError
+    from typer._click.exceptions import NoArgsIsHelpError
+
+    from prctl.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrctlError
 
     warnings.showwarning = _one_line_warning
     try:
-        app()
+        # Not standalone, so that a usage error reaches us rather than typer's usage box.
+        code = app(standalone_mode=False)
+    except NoArgsIsHelpError as exc:
+        # a bare `prctl` asks for the help, not a refusal
+        exc.show()
+        sys.exit(exc.exit_code)
+    except typer.TyperException as exc:
+        # "Missing option", "No such option", a bad choice: one line like every refusal
+        print(f"error: {' '.join(exc.format_message().split())}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
     except PrctlError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(exc.exit_code)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, typer.Abort):
         print("interrupted", file=sys.stderr)
         sys.exit(EXIT_INTERRUPTED)
+    sys.exit(code if isinstance(code, int) else 0)

@@ -43,6 +43,9 @@ def move(
     from prctl.service.follow import follow_move
 
     point = options.picture_point(x, y, rig)
+    if move_time is not None:
+        # refused here as the service would, before connecting
+        options.move_time(move_time)
     abort = AbortRequest()
     path = options.service_socket(rig, socket_path)
     # From the request on, Ctrl-C and SIGTERM ask the service to abort the move.

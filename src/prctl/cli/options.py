@@ -30,10 +30,19 @@ def angle(text: str, option: str) -> float:
     return cli_quantity(text, bare_unit="rad", si_unit="rad", option=option)
 
 
-def duration(text: str, option: str) -> float:
+def move_time(text: str) -> float:
+    """`--move-time` in seconds, capped as the service's API caps it."""
+    from prctl.config import MAX_MOVE_TIME_S
+    from prctl.errors import ConfigError
     from prctl.units import cli_quantity
 
-    return cli_quantity(text, bare_unit="s", si_unit="s", option=option)
+    seconds = cli_quantity(text, bare_unit="s", si_unit="s", option="--move-time")
+    if not 0 < seconds <= MAX_MOVE_TIME_S:
+        raise ConfigError(
+            f"{text!r} is outside (0, {MAX_MOVE_TIME_S:g} s]; give a shorter move",
+            key="--move-time",
+        )
+    return seconds
 
 
 def rig(name: str) -> RigConfig:

@@ -50,7 +50,7 @@ def plan(
         start,
         point.x_m,
         point.y_m,
-        move_time=None if move_time is None else options.duration(move_time, "--move-time"),
+        move_time=None if move_time is None else options.move_time(move_time),
         coupled=coupled,
     )
     save_table(out, table)

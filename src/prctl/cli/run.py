@@ -61,7 +61,7 @@ def run(
     config = options.rig(rig)
     point = options.picture_point(x, y, config)
     target = Target(point.x_m, point.y_m)
-    duration = None if move_time is None else options.duration(move_time, "--move-time")
+    duration = None if move_time is None else options.move_time(move_time)
     if mode not in MODES:
         raise ConfigError(f"unknown mode {mode!r}; choose {' or '.join(MODES)}", key="--mode")
     options.rt_priority(rt_priority)

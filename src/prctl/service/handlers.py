@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from prctl.config import MAX_MOVE_TIME_S
 from prctl.errors import ApiErrorCode, ConfigError
 from prctl.records.listing import recent_runs
 from prctl.runner import Target
@@ -20,9 +21,6 @@ from prctl.service.protocol import (
 )
 from prctl.service.replies import Reply, Runs
 from prctl.units import cli_quantity
-
-#: longest move a request may ask for: the sample buffer is sized by it before the move
-MAX_MOVE_TIME_S = 60.0
 
 
 class Handlers:
