@@ -55,6 +55,7 @@ def run(
     from prctl.clock import MonotonicClock, VirtualClock
     from prctl.errors import ConfigError
     from prctl.records.summary import summary_lines
+    from prctl.records.writer import check_runs_dir
     from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
     from prctl.runner.view import LiveView
 
@@ -66,6 +67,7 @@ def run(
         raise ConfigError(f"unknown mode {mode!r}; choose {' or '.join(MODES)}", key="--mode")
     options.rt_priority(rt_priority)
     url = parse_board_url(board or config.board)
+    check_runs_dir(runs_dir, config.name)
     if virtual_time and url.scheme != "sim":
         raise ConfigError(
             f"simulated time drives only the simulator, not {url.scheme}://; drop "

@@ -38,6 +38,7 @@ def serve(
     import logging
 
     from prctl.boards.registry import parse_board_url
+    from prctl.records.writer import check_runs_dir
     from prctl.service.client import rig_socket
     from prctl.service.controller import MoveSettings
     from prctl.service.daemon import serve as run_service
@@ -46,6 +47,7 @@ def serve(
     config = options.rig(rig)
     options.rt_priority(rt_priority)
     url = parse_board_url(board or config.board)
+    check_runs_dir(runs_dir, config.name)
     run_service(
         config,
         url,

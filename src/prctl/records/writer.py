@@ -12,22 +12,35 @@ import json
 import math
 import os
 import re
+import tempfile
 import threading
 from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from prctl.errors import ConfigError
 from prctl.records.buffer import COLUMNS, PHASE, K, SampleBuffer
 from prctl.records.schema import PHASES
 
 WRITE_INTERVAL_S = 0.5
 
 
+#: the longest path inside a run directory, its figures (`prctl plot`) included
+LONGEST_INSIDE = "figures/loopback.png"
+#: room for the `-N` a second run in the same second adds to the name
+COLLISION_SUFFIX = "-999"
+
+
+def run_dir_name(rig_name: str, when: datetime) -> str:
+    """`YYYYmmdd-HHMMSS-<rig>`: sorts by time, names the rig in a safe charset."""
+    rig = re.sub(r"[^A-Za-z0-9_.-]+", "_", rig_name) or "rig"
+    return f"{when:%Y%m%d-%H%M%S}-{rig}"
+
+
 def create_run_dir(runs_dir: Path, rig_name: str, when: datetime) -> Path:
     """A new, unique `YYYYmmdd-HHMMSS-<rig>` directory under `runs_dir`."""
     runs_dir.mkdir(parents=True, exist_ok=True)
-    rig = re.sub(r"[^A-Za-z0-9_.-]+", "_", rig_name) or "rig"
-    base = f"{when:%Y%m%d-%H%M%S}-{rig}"
+    base = run_dir_name(rig_name, when)
     n = 1
     while True:
         path = runs_dir / (base if n == 1 else f"{base}-{n}")
@@ -37,6 +50,50 @@ def create_run_dir(runs_dir: Path, rig_name: str, when: datetime) -> Path:
             n += 1
             continue
         return path
+
+
+def check_runs_dir(runs_dir: Path, rig_name: str) -> None:
+    """Refuse (`ConfigError`, one line) a runs dir a move could not record into.
+
+    Called before the board is opened: the directory must exist or be made, be a
+    directory, take a new file, and have room for the run directory's name and the
+    paths inside it.
+    """
+    where = str(runs_dir)
+    try:
+        runs_dir.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise ConfigError("is not a directory; give --runs-dir a directory", key=where) from None
+    except OSError as exc:
+        raise ConfigError(
+            f"cannot be made ({exc.strerror}); create it or give another --runs-dir", key=where
+        ) from None
+    name = run_dir_name(rig_name, datetime.now()) + COLLISION_SUFFIX
+    name_max = os.pathconf(runs_dir, "PC_NAME_MAX")
+    if len(name.encode()) > name_max:
+        raise ConfigError(
+            f"a run directory name ({len(name.encode())} bytes with its suffix) is over this "
+            f"file system's {name_max}; shorten the rig's name",
+            key=where,
+        )
+    longest = runs_dir.resolve() / name / LONGEST_INSIDE
+    path_max = os.pathconf(runs_dir, "PC_PATH_MAX")
+    if len(str(longest).encode()) >= path_max:
+        raise ConfigError(
+            f"the paths of a run ({len(str(longest).encode())} bytes) are over this file "
+            f"system's {path_max}; give a shorter --runs-dir",
+            key=where,
+        )
+    try:
+        # Root passes every permission bit, so only a real file shows a read-only mount.
+        fd, probe = tempfile.mkstemp(prefix=".prctl-probe-", dir=runs_dir)
+        os.close(fd)
+        Path(probe).unlink()
+    except OSError as exc:
+        raise ConfigError(
+            f"is not writable ({exc.strerror}); fix its permissions or give another --runs-dir",
+            key=where,
+        ) from None
 
 
 def _fsync_dir(directory: Path) -> None:
