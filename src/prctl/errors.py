@@ -136,6 +136,10 @@ class ServiceRefusedError(ServiceError):
         super().__init__(message)
 
 
+class RecordError(PrctlError, OSError):
+    """The run record cannot be started (e.g. the disk is full); nothing has moved."""
+
+
 class MoveCancelledError(PrctlError):
     """The operator declined or stopped the move before anything moved."""
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from prctl.records.listing import outcome_from_record
 from tests.sim.runs import LiveRun, meta, run_cli, samples
 from tests.unit.cli import one_error_line
 
@@ -63,9 +64,10 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
     assert abs(m["error_pu"]["x"]) < 0.05 and abs(m["error_pu"]["y"]) < 0.05
 
 
-#: a move long enough (20 000 ticks, seconds of wall time even in virtual time) that a
-#: signal sent once it runs arrives mid-move
-LONG_MOVE = ("--virtual-time", "--move-time", "200")
+#: the longest move the command line takes (6000 ticks and a 100-tick settle, about a
+#: second of wall time even in virtual time), so that a signal sent once it runs arrives
+#: mid-move
+LONG_MOVE = ("--virtual-time", "--move-time", "60")
 
 
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
@@ -74,7 +76,7 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
 ) -> None:
     run = LiveRun(tmp_path, *LONG_MOVE)
     run_dir = run.wait_for_loop()
-    time.sleep(0.5)
+    time.sleep(0.2)
     run.signal(signum)
     returncode, out, err = run.finish()
     assert returncode == code, err
@@ -83,7 +85,7 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
     # stopped mid-move at a tick boundary, every tick before it on disk
-    assert 0 < len(s["t_s"]) == m["timing"]["ticks"] < 20_001
+    assert 0 < len(s["t_s"]) == m["timing"]["ticks"] < 6_100
     assert s["k"].tolist() == list(range(len(s["k"])))
     assert str(run_dir) in out and f"aborted: {signum.name} received" in out
 
@@ -94,6 +96,7 @@ def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
     run = LiveRun(tmp_path, "--move-time", "10", "--rt-priority", "10")
     run_dir = run.wait_for_loop()
     time.sleep(2.5)
+    assert outcome_from_record(run_dir) is None  # the move runs: no outcome yet
     run.signal(signal.SIGKILL)
     killed = datetime.now().astimezone()
     run.finish()
@@ -104,6 +107,12 @@ def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
     ran_s = (killed - started).total_seconds()
     assert s["t_s"][-1] > ran_s - 1.0 - 0.1  # at most a second lost (+ the loop's lead)
     assert np.all(np.diff(s["k"]) >= 1)
+    # Its process gone, readers show the record `running` no more.
+    found = outcome_from_record(run_dir)
+    assert found is not None and found["status"] == "interrupted" and found["exit_code"] == 1
+    assert found["summary"][0] == (
+        "interrupted: the process recording the move ended before the move did"
+    )
 
 
 def test_a_non_interactive_stdin_without_yes_is_refused(tmp_path: Path) -> None:

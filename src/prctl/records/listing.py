@@ -8,11 +8,11 @@ JSON).
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
-from prctl.records.schema import LISTED_KEYS, Meta, RunStatus, meta_from_json, optional
+from prctl.records.liveness import as_read
+from prctl.records.schema import LISTED_KEYS, Meta, RunStatus, optional, parse_meta
 from prctl.records.summary import summary_lines
 from prctl.records.writer import json_ready
 
@@ -42,11 +42,13 @@ def outcome(run_dir: Path, meta: Meta, exit_code: int) -> dict[str, Any]:
 
 
 def read_meta(run_dir: Path) -> Meta | None:
-    """A run's `meta.json`, or None when it cannot be read (not a run, or half made)."""
+    """A run's `meta.json` as a reader shows it (`interrupted` for a dead `running`), or
+    None when it cannot be read (not a run, or half made)."""
     try:
-        return meta_from_json(json.loads((run_dir / "meta.json").read_text()), LISTED_KEYS)
+        meta = parse_meta((run_dir / "meta.json").read_text(), LISTED_KEYS)
     except (OSError, ValueError):
         return None
+    return as_read(run_dir, meta)
 
 
 def outcome_from_record(run_dir: Path) -> dict[str, Any] | None:

@@ -7,7 +7,8 @@ missing, before anything is plotted.
 from __future__ import annotations
 
 import csv
-import json
+import io
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,7 +18,8 @@ from numpy.typing import NDArray
 
 from prctl.config import RigConfig, load_rig, validate_rig
 from prctl.errors import ConfigError
-from prctl.records.schema import SAMPLE_COLUMNS, Meta, meta_from_json, optional
+from prctl.records.liveness import as_read
+from prctl.records.schema import SAMPLE_COLUMNS, Meta, optional, parse_meta
 from prctl.records.tablefile import read_table_csv
 
 FloatArray = NDArray[np.float64]
@@ -38,6 +40,10 @@ class RunRecord:
     table: dict[str, FloatArray]
 
 
+class CutRowWarning(UserWarning):
+    """A record's samples.csv ends in a cut row, which reading dropped."""
+
+
 def _not_a_run(run_dir: Path, what: str) -> ConfigError:
     return ConfigError(f"not a run directory: {what}", source=str(run_dir))
 
@@ -47,11 +53,9 @@ def _read_meta(run_dir: Path) -> Meta:
     if not path.is_file():
         raise _not_a_run(run_dir, "no meta.json")
     try:
-        meta = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise _not_a_run(run_dir, f"meta.json is not readable JSON ({exc})") from None
-    try:
-        return meta_from_json(meta)
+        return as_read(run_dir, parse_meta(path.read_text()))
+    except OSError as exc:
+        raise _not_a_run(run_dir, f"meta.json is not readable ({exc.strerror})") from None
     except ValueError as exc:
         raise _not_a_run(run_dir, str(exc)) from None
 
@@ -67,8 +71,17 @@ def _read_samples(run_dir: Path) -> tuple[dict[str, FloatArray], dict[str, NDArr
     path = run_dir / "samples.csv"
     if not path.is_file():
         raise _not_a_run(run_dir, "no samples.csv")
-    with path.open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    text = path.read_text()
+    rows = list(csv.reader(io.StringIO(text, newline="")))
+    if rows and not text.endswith("\n"):
+        # The recording stopped mid-row (a full disk, a killed process): every row
+        # before it was written whole.
+        rows.pop()
+        warnings.warn(
+            f"{path}: its last row is cut (the recording stopped mid-write); dropped",
+            CutRowWarning,
+            stacklevel=2,
+        )
     if not rows:
         raise _not_a_run(run_dir, "samples.csv is empty (no header)")
     header = [name.strip() for name in rows[0]]

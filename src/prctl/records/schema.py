@@ -9,6 +9,7 @@ and summaries cannot do without.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from enum import StrEnum
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar, cast, get_args
@@ -44,6 +45,9 @@ class RunStatus(StrEnum):
     COMPLETED = "completed"
     ABORTED = "aborted"
     FAILED = "failed"
+    #: never on disk: a reader's name for `running` left by a process that died
+    #: (`records.liveness`)
+    INTERRUPTED = "interrupted"
 
     @property
     def exit_code(self) -> int:
@@ -198,6 +202,42 @@ def optional(read: Callable[[], T]) -> T | None:
         return read()
     except KeyError:
         return None
+
+
+#: meta.json nests 4 deep, its config snapshot 8 more (`config.MAX_NESTING`): a deeper
+#: document is not a record, and is refused before anything walks it recursively
+MAX_META_NESTING = 16
+
+
+def _nesting(doc: object) -> int:
+    """How deep `doc`'s objects and arrays nest (walked without recursion)."""
+    deepest = 0
+    stack = [(doc, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict | list):
+            deepest = max(deepest, depth)
+            if depth > MAX_META_NESTING:
+                break
+            children = node.values() if isinstance(node, dict) else node
+            stack.extend((child, depth + 1) for child in children)
+    return deepest
+
+
+def parse_meta(text: str, required: tuple[str, ...] = REQUIRED_KEYS) -> Meta:
+    """The text of a `meta.json` as `Meta`; ValueError, one line, when it is not a record."""
+    try:
+        doc = json.loads(text)
+    except RecursionError:
+        doc = None
+        deep = True
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"meta.json is not readable JSON ({exc})") from None
+    else:
+        deep = _nesting(doc) > MAX_META_NESTING
+    if deep:
+        raise ValueError(f"meta.json nests deeper than {MAX_META_NESTING} levels")
+    return meta_from_json(doc, required)
 
 
 def meta_from_json(doc: object, required: tuple[str, ...] = REQUIRED_KEYS) -> Meta:

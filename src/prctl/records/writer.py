@@ -115,15 +115,61 @@ def json_ready(value: Any) -> Any:
     return value
 
 
-def write_json_atomic(path: Path, doc: dict[str, Any]) -> None:
+def _json_bytes(doc: dict[str, Any]) -> bytes:
+    return (json.dumps(json_ready(doc), indent=2, allow_nan=False) + "\n").encode()
+
+
+def write_json_atomic(path: Path, doc: dict[str, Any]) -> int:
+    """`doc` as `path`, whole or not at all; its size in bytes."""
     tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w") as fh:
-        json.dump(json_ready(doc), fh, indent=2, allow_nan=False)
-        fh.write("\n")
+    data = _json_bytes(doc)
+    with tmp.open("wb") as fh:
+        fh.write(data)
         fh.flush()
         os.fsync(fh.fileno())
     tmp.replace(path)
     _fsync_dir(path.parent)
+    return len(data)
+
+
+#: what a final meta.json may add to the running one (the timing figures, the problems)
+FINAL_HEADROOM = 64 * 1024
+
+
+class ReservedJson:
+    """The final version of a JSON file, its disk space taken when the run starts.
+
+    A disk that fills during the move must not cost the record its ending: the space
+    is allocated now (`posix_fallocate`: blocks, not a sparse file), and `replace`
+    later writes into those blocks, truncates, and renames over `path`, so the final
+    write needs no new block and stays atomic.
+    """
+
+    def __init__(self, path: Path, size: int) -> None:
+        self.path = path
+        self._tmp = path.with_name(f".{path.name}.final")
+        self._fd = os.open(self._tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        try:
+            os.posix_fallocate(self._fd, 0, size)
+            os.fsync(self._fd)
+        except OSError:
+            os.close(self._fd)
+            self._tmp.unlink()
+            raise
+
+    def replace(self, doc: dict[str, Any]) -> None:
+        """`doc` becomes `path`, whole; the reservation is used up."""
+        data = _json_bytes(doc)
+        try:
+            written = 0
+            while written < len(data):
+                written += os.pwrite(self._fd, data[written:], written)
+            os.ftruncate(self._fd, len(data))
+            os.fsync(self._fd)
+        finally:
+            os.close(self._fd)
+        self._tmp.replace(self.path)
+        _fsync_dir(self.path.parent)
 
 
 def format_rows(rows: list[list[float]]) -> str:
@@ -175,9 +221,12 @@ class SampleWriter:
         try:
             self._append(format_rows(rows))
         except OSError as exc:
-            # The move goes on (stopping it would not save the record either); the
-            # error is reported in meta.json.
-            self.error = f"writing {self.path.name}: {exc.strerror}"
+            # The move goes on with its recording stopped (README: "a full disk"); its
+            # rows stay in memory for the final meta.json, which says what was lost.
+            self.error = (
+                f"recording stopped: writing {self.path.name} failed ({exc.strerror}); "
+                f"it holds {self.written} of the move's rows"
+            )
             return
         self.written = count
 

@@ -11,6 +11,7 @@ sets from elsewhere and a progress callback that stores the latest snapshot.
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -21,13 +22,20 @@ from numpy.typing import NDArray
 from prctl.boards.base import Board, zero_with_retries
 from prctl.clock import Clock
 from prctl.config import RigConfig
-from prctl.errors import EXIT_INTERRUPTED, BoardError, MoveCancelledError, SafetyError
+from prctl.errors import (
+    EXIT_INTERRUPTED,
+    BoardError,
+    MoveCancelledError,
+    RecordError,
+    SafetyError,
+)
 from prctl.plan.inverse_model import CommandTable
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
 from prctl.records import buffer as col
 from prctl.records.buffer import SampleBuffer
 from prctl.records.legacy import write_legacy_inputs
+from prctl.records.liveness import RunDirLock
 from prctl.records.meta import final_meta, initial_meta
 from prctl.records.schema import (
     MOVE,
@@ -40,7 +48,14 @@ from prctl.records.schema import (
     meta_to_json,
 )
 from prctl.records.tablefile import save_table
-from prctl.records.writer import SampleWriter, create_run_dir, json_ready, write_json_atomic
+from prctl.records.writer import (
+    FINAL_HEADROOM,
+    ReservedJson,
+    SampleWriter,
+    create_run_dir,
+    json_ready,
+    write_json_atomic,
+)
 from prctl.runner.abort import AbortRequest
 from prctl.runner.control import control_law
 from prctl.runner.loop import FixedRateLoop
@@ -161,56 +176,114 @@ def _play(
     settle_ticks = round(rig.control.settle_time / rig.control.period)
     law = control_law(rig, table, settle_ticks, options.mode)
     samples = SampleBuffer(law.schedule.ticks)
-    run_dir = create_run_dir(options.runs_dir, rig.name, datetime.now())
-    save_table(run_dir, table)
-    target = planned.target
-    meta = initial_meta(
-        rig=rig,
-        board=board,
-        board_url=options.board_url,
-        clock=clock,
-        target=(target.x_m, target.y_m),
-        start=planned.start.as_meta(),
-        table=table,
-        mode=options.mode,
-        settle_ticks=settle_ticks,
-    )
-    write_json_atomic(run_dir / "meta.json", meta_to_json(meta))
-    writer = SampleWriter(run_dir / "samples.csv", samples).start()
-    loop = FixedRateLoop(clock, rig.control.period, rig.control.max_overruns_in_row)
-    tick = MoveTick(
-        rig,
-        board,
-        clock,
-        law,
-        samples,
-        SafetyMonitor(rig, law.schedule),
-        loop,
-        notify,
-        str(run_dir),
-    )
-    outcome = _Outcome()
+    record = _open_record(rig, board, clock, planned, options, samples, settle_ticks)
+    run_dir, meta, writer = record.run_dir, record.meta, record.writer
     try:
-        with realtime(options.rt_priority, [writer.native_id, *options.helper_threads]) as rt:
-            _run_loop(loop, law.schedule.ticks, tick, abort, outcome)
-            zero_error = _zero(board)
+        loop = FixedRateLoop(clock, rig.control.period, rig.control.max_overruns_in_row)
+        tick = MoveTick(
+            rig,
+            board,
+            clock,
+            law,
+            samples,
+            SafetyMonitor(rig, law.schedule),
+            loop,
+            notify,
+            str(run_dir),
+        )
+        outcome = _Outcome()
+        try:
+            with realtime(options.rt_priority, [writer.native_id, *options.helper_threads]) as rt:
+                _run_loop(loop, law.schedule.ticks, tick, abort, outcome)
+                zero_error = _zero(board)
+        finally:
+            writer.close()
+        if zero_error is not None:
+            outcome.problems.append(f"the outputs could not be zeroed: {zero_error}")
+            if outcome.status is RunStatus.COMPLETED:
+                outcome.stop(RunStatus.FAILED, f"the outputs could not be zeroed: {zero_error}")
+        _recording_failed(outcome, writer.error)
+        try:
+            write_legacy_inputs(run_dir / "legacy", _played_inputs(samples))
+        except OSError as exc:
+            _recording_failed(outcome, f"writing legacy/ failed ({exc.strerror})")
+        done: Meta = json_ready(
+            _finish(rig, planned, meta, samples, loop, tick, rt, outcome, zero_error is None)
+        )
+        # Into the space reserved at the start: a full disk cannot cost the record its end.
+        record.final.replace(meta_to_json(done))
     finally:
-        writer.close()
-    if zero_error is not None:
-        outcome.problems.append(f"the outputs could not be zeroed: {zero_error}")
-        if outcome.status is RunStatus.COMPLETED:
-            outcome.stop(RunStatus.FAILED, f"the outputs could not be zeroed: {zero_error}")
-    if writer.error is not None:
-        outcome.problems.append(writer.error)
-    done: Meta = json_ready(
-        _finish(rig, planned, meta, samples, loop, tick, rt, outcome, zero_error is None)
-    )
-    write_legacy_inputs(run_dir / "legacy", _played_inputs(samples))
-    write_json_atomic(run_dir / "meta.json", meta_to_json(done))
+        # Until here a reader shows the record `running`; from here on it is final.
+        record.lock.release()
     notify(Progress("done", run_dir=str(run_dir), status=outcome.status))
     if outcome.pending is not None:
         raise outcome.pending
     return RunResult(outcome.status, outcome.reason, outcome.exit_code, run_dir, done)
+
+
+@dataclass(frozen=True)
+class _Record:
+    run_dir: Path
+    meta: Meta
+    writer: SampleWriter
+    #: meta.json's final version, its space reserved
+    final: ReservedJson
+    #: held until the final meta.json is in place: a reader tells a live move by it
+    lock: RunDirLock
+
+
+def _open_record(
+    rig: RigConfig,
+    board: Board,
+    clock: Clock,
+    planned: PlannedMove,
+    options: MoveOptions,
+    samples: SampleBuffer,
+    settle_ticks: int,
+) -> _Record:
+    """The run directory, the running meta.json and the samples' writer, before tick 0.
+
+    A disk that cannot take them is `RecordError` (nothing has moved yet).
+    """
+    table = planned.table
+    target = planned.target
+    try:
+        with ExitStack() as opened:
+            run_dir = create_run_dir(options.runs_dir, rig.name, datetime.now())
+            lock = RunDirLock(run_dir)
+            opened.callback(lock.release)
+            save_table(run_dir, table)
+            meta = initial_meta(
+                rig=rig,
+                board=board,
+                board_url=options.board_url,
+                clock=clock,
+                target=(target.x_m, target.y_m),
+                start=planned.start.as_meta(),
+                table=table,
+                mode=options.mode,
+                settle_ticks=settle_ticks,
+            )
+            running = meta_to_json(meta)
+            size = write_json_atomic(run_dir / "meta.json", running)
+            final = ReservedJson(run_dir / "meta.json", size + FINAL_HEADROOM)
+            writer = SampleWriter(run_dir / "samples.csv", samples).start()
+            opened.pop_all()
+    except OSError as exc:
+        raise RecordError(
+            f"cannot start the run record under {options.runs_dir} "
+            f"({exc.strerror or exc}); nothing moved"
+        ) from None
+    return _Record(run_dir, meta, writer, final, lock)
+
+
+def _recording_failed(outcome: _Outcome, error: str | None) -> None:
+    """A move whose record lost data ends `failed`, unless it already ended worse."""
+    if error is None:
+        return
+    outcome.problems.append(error)
+    if outcome.status is RunStatus.COMPLETED:
+        outcome.stop(RunStatus.FAILED, f"{error}; the move ran to its end")
 
 
 def _run_loop(
