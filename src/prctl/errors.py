@@ -140,6 +140,10 @@ class RecordError(PrctlError, OSError):
     """The run record cannot be started (e.g. the disk is full); nothing has moved."""
 
 
+class MalformedReplyError(ServiceError):
+    """A reply of the wrong shape: the client cannot tell what the service did (exit 1)."""
+
+
 class MoveCancelledError(PrctlError):
     """The operator declined or stopped the move before anything moved."""
 

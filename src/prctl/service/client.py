@@ -1,6 +1,7 @@
 """The clients' side of the API: one connection, a request a line, errors as exceptions.
 
-Imports only the standard library and `prctl.errors`, so `prctl status` stays quick.
+Imports only the standard library, `prctl.errors` and the replies' checks, so `prctl
+status` stays quick.
 """
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from prctl.errors import ServiceRefusedError, ServiceUnavailableError
+from prctl.errors import MalformedReplyError, ServiceUnavailableError
+from prctl.service.shapes import MAX_REPLY, parse_reply
 
 SOCKET_DIR = Path("/run/prctl")
 #: a move's reply waits for the start pose (2500 board reads on the MCC board)
@@ -39,11 +41,16 @@ class ServiceClient:
             raise unavailable(path, exc) from None
 
     def call(self, op: str, **fields: Any) -> dict[str, Any]:
-        """The reply's fields; a refusal raises `ServiceRefusedError`."""
+        """The reply's fields, their shape checked (`shapes`); a refusal raises
+        `ServiceRefusedError`, a reply of the wrong shape `MalformedReplyError`."""
         line = json.dumps({"op": op, **{k: v for k, v in fields.items() if v is not None}})
         try:
             self._sock.sendall(line.encode() + b"\n")
             while b"\n" not in self._buffer:
+                if len(self._buffer) > MAX_REPLY:
+                    raise MalformedReplyError(
+                        f"malformed reply from the service: {op} is over {MAX_REPLY} bytes"
+                    )
                 chunk = self._sock.recv(65536)
                 if not chunk:
                     raise ConnectionResetError("the service closed the connection")
@@ -51,10 +58,7 @@ class ServiceClient:
         except OSError as exc:
             raise self._gone(exc) from None
         reply_line, self._buffer = self._buffer.split(b"\n", 1)
-        reply: dict[str, Any] = json.loads(reply_line)
-        if not reply.get("ok"):
-            raise ServiceRefusedError(str(reply.get("error")), str(reply.get("message")))
-        return reply
+        return parse_reply(op, reply_line)
 
     def close(self) -> None:
         self._sock.close()
