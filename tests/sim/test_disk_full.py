@@ -10,6 +10,7 @@ from pathlib import Path
 
 from prctl.records.listing import recent_runs
 from prctl.records.reader import load_run
+from tests.service.live import MOVE_TIME, THESIS, Service
 from tests.sim.runs import LiveRun, meta, run_cli
 from tests.tmpfs import fill, tmpfs
 from tests.unit.cli import one_error_line
@@ -58,3 +59,18 @@ def test_a_full_disk_before_the_move_is_refused_before_anything_moves(tmp_path: 
         assert "cannot start the run record under" in said
         assert said.endswith("(No space left on device); nothing moved")
         assert "outputs zeroed" not in result.stdout  # no loop, so no summary
+
+
+def test_the_service_refuses_a_move_it_cannot_record_as_failed(tmp_path: Path) -> None:
+    with tmpfs(tmp_path / "runs", DISK) as runs:
+        fill(runs)
+        service = Service(tmp_path)
+        try:
+            service.wait_ready()
+            reply = service.call("move", **({"move_time": MOVE_TIME} | THESIS))
+            assert reply["ok"] is False and reply["error"] == "failed"
+            assert reply["message"].startswith(f"cannot start the run record under {runs}")
+            assert service.call("status")["state"] == "idle"
+        finally:
+            assert service.stop() == 0, service.output()
+        assert "Traceback" not in service.output()[1]

@@ -10,6 +10,7 @@ from prctl.records.listing import (
     outcome_from_record,
     recent_runs,
 )
+from prctl.records.liveness import RunDirLock
 
 
 def write_run(runs: Path, name: str, rig: str, status: str = "completed") -> Path:
@@ -62,5 +63,10 @@ def test_an_outcome_read_back_from_the_record(tmp_path: Path) -> None:
     assert done is not None
     assert (done["status"], done["exit_code"], done["outputs_zeroed"]) == ("aborted", 1, True)
     assert done["summary"][0] == "aborted" and done["summary"][-1] == "outputs zeroed: yes"
-    assert outcome_from_record(write_run(tmp_path, "b", "fast", "running")) is None
+    running = write_run(tmp_path, "b", "fast", "running")
+    lock = RunDirLock(running)  # as the move's process holds it
+    try:
+        assert outcome_from_record(running) is None
+    finally:
+        lock.release()
     assert outcome_from_record(tmp_path / "none") is None

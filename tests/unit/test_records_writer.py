@@ -81,7 +81,10 @@ def test_a_disk_error_is_kept_not_raised(tmp_path: Path, monkeypatch: pytest.Mon
     monkeypatch.setattr(writer, "_append", disk_full)
     writer.drain()
     writer.close()
-    assert writer.error == "writing samples.csv: No space left on device"
+    assert writer.error == (
+        "recording stopped: writing samples.csv failed (No space left on device); "
+        "it holds 0 of the move's rows"
+    )
     assert writer.written == 0
 
 

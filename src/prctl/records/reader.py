@@ -71,7 +71,10 @@ def _read_samples(run_dir: Path) -> tuple[dict[str, FloatArray], dict[str, NDArr
     path = run_dir / "samples.csv"
     if not path.is_file():
         raise _not_a_run(run_dir, "no samples.csv")
-    text = path.read_text()
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise _not_a_run(run_dir, f"samples.csv is not readable text ({exc})") from None
     rows = list(csv.reader(io.StringIO(text, newline="")))
     if rows and not text.endswith("\n"):
         # The recording stopped mid-row (a full disk, a killed process): every row

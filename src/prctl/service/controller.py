@@ -35,6 +35,7 @@ from prctl.errors import (
     BoardError,
     ConfigError,
     MoveCancelledError,
+    RecordError,
     UnreachableError,
 )
 from prctl.records.listing import outcome, read_meta
@@ -247,6 +248,9 @@ class Controller:
             self._refused(job, ApiErrorCode.BAD_REQUEST, str(exc))
         except MoveCancelledError as exc:
             self._refused(job, ApiErrorCode.CANCELLED, str(exc))
+        except RecordError as exc:
+            # the runs dir's disk is full or gone: tried, failed, nothing moved
+            self._refused(job, ApiErrorCode.FAILED, str(exc))
         except BoardError as exc:
             self._refused(job, ApiErrorCode.FAILED, f"board error: {exc}")
             self._zero_quietly()
