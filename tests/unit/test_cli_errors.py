@@ -16,6 +16,7 @@ from tests.unit.cli import one_error_line, prctl
         (("plan", "--rig", "model", "--out", "x", "--bogus"), "No such option: --bogus"),
         (("run", "--rig", "model", "--mode"), "Option '--mode' requires an argument"),
         (("nosuch",), "No such command 'nosuch'"),
+        (("run", "--rig", "model", "--rt-priority", "high"), "Invalid value for '--rt-priority'"),
         (("status", "--rig", "model", "--json", "extra"), "unexpected extra argument"),
     ],
 )
