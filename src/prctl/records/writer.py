@@ -1,9 +1,11 @@
 """The run directory on disk while a move runs (SPEC.md §8), losing at most a second.
 
 `meta.json` is always whole: written to a temporary file, fsynced and renamed over the
-old one. `samples.csv` grows from a writer thread that, about every half second, appends
-the rows the loop has published since (one `write` a batch, then fsync): the loop never
-waits on the disk, and a killed process leaves every row older than the last batch.
+old one; its final version goes into space allocated when the run starts
+(`ReservedJson`). `samples.csv` grows from a writer thread that, about every half
+second, appends the rows the loop has published since (one `write` a batch, then fsync):
+the loop never waits on the disk, and a killed process leaves every row older than the
+last batch.
 """
 
 from __future__ import annotations

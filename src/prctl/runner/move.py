@@ -4,8 +4,10 @@
 asks for confirmation, then plays the table and the settle on the fixed-rate loop while
 the record is written. Every way out of the loop (done, abort request, safety trip,
 board fault, exception) goes through the same exit: zero the outputs, close the samples,
-write the final `meta.json`. The service runs it in a thread with an `AbortRequest` it
-sets from elsewhere and a progress callback that stores the latest snapshot.
+write the final `meta.json` (into space reserved before tick 0: a disk that fills during
+the move stops the recording, not the move, which then ends `failed`). The service runs
+it in a thread with an `AbortRequest` it sets from elsewhere and a progress callback
+that stores the latest snapshot.
 """
 
 from __future__ import annotations
