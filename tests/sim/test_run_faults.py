@@ -64,10 +64,10 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
     assert abs(m["error_pu"]["x"]) < 0.05 and abs(m["error_pu"]["y"]) < 0.05
 
 
-#: the longest move the command line takes (6000 ticks and a 100-tick settle, about a
-#: second of wall time even in virtual time), so that a signal sent once it runs arrives
-#: mid-move
-LONG_MOVE = ("--virtual-time", "--move-time", "60")
+#: a move in real time (virtual time runs the longest, 60 s, in well under a second, too
+#: close to a signal's delivery on a loaded machine), 10 s so that a signal sent once it
+#: runs arrives mid-move; SCHED_FIFO where permitted keeps the load from aborting it first
+LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
 
 
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
@@ -76,7 +76,7 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
 ) -> None:
     run = LiveRun(tmp_path, *LONG_MOVE)
     run_dir = run.wait_for_loop()
-    time.sleep(0.2)
+    time.sleep(0.5)
     run.signal(signum)
     returncode, out, err = run.finish()
     assert returncode == code, err
@@ -85,7 +85,7 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
     # stopped mid-move at a tick boundary, every tick before it on disk
-    assert 0 < len(s["t_s"]) == m["timing"]["ticks"] < 6_100
+    assert 0 < len(s["t_s"]) == m["timing"]["ticks"] < 1_000
     assert s["k"].tolist() == list(range(len(s["k"])))
     assert str(run_dir) in out and f"aborted: {signum.name} received" in out
 
