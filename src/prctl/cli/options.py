@@ -39,7 +39,7 @@ def move_time(text: str) -> float:
     seconds = cli_quantity(text, bare_unit="s", si_unit="s", option="--move-time")
     if not 0 < seconds <= MAX_MOVE_TIME_S:
         raise ConfigError(
-            f"{text!r} is outside (0, {MAX_MOVE_TIME_S:g} s]; give a shorter move",
+            f"{text!r} is outside (0, {MAX_MOVE_TIME_S:g} s]; give a move time within it",
             key="--move-time",
         )
     return seconds
