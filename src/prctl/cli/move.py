@@ -38,6 +38,9 @@ def move(
 
     given = options.given_point(x, y)
     chosen_mode = options.mode(mode)
+    if move_time is not None:
+        # refused here as the service would, before connecting
+        options.move_time(move_time)
     abort = AbortRequest()
     with options.connect(rig, socket_path) as client:
         status = client.call("status")

@@ -60,6 +60,7 @@ def run(
     from prctl.errors import ConfigError
     from prctl.records.meta import planned_meta
     from prctl.records.summary import board_kind, plan_lines, summary_lines
+    from prctl.records.writer import check_runs_dir
     from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
     from prctl.runner.view import LiveView
 
@@ -67,10 +68,11 @@ def run(
     config = options.rig(rig)
     point = options.picture_point(x, y, config)
     target = Target(point.x_m, point.y_m, point.x, point.y)
-    duration = None if move_time is None else options.duration(move_time, "--move-time")
+    duration = None if move_time is None else options.move_time(move_time)
     chosen_mode = options.mode(mode)
     options.rt_priority(rt_priority)
     url = options.board_url(board or config.board, config)
+    check_runs_dir(runs_dir, config.name)
     if virtual_time and url.scheme != "sim":
         raise ConfigError(
             f"simulated time drives only the simulator, not {url.scheme}://; drop "
