@@ -15,6 +15,7 @@ from prctl.cli.abort import abort
 from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.compare import compare
+from prctl.cli.identify import identify
 from prctl.cli.move import move
 from prctl.cli.plan import plan
 from prctl.cli.plot import plot
@@ -37,6 +38,7 @@ app.command("boards")(boards)
 app.command("zero")(zero)
 app.command("plot")(plot)
 app.command("compare")(compare)
+app.command("identify")(identify)
 app.command("serve")(serve)
 app.command("move")(move)
 app.command("status")(status)

@@ -4,7 +4,7 @@ Use `run_move` from the command line or a service thread alike; see `prctl.runne
 """
 
 from prctl.runner.abort import AbortRequest, abort_on_signals
-from prctl.runner.move import MoveOptions, PlannedMove, RunResult, Target, run_move
+from prctl.runner.move import MoveOptions, PlannedMove, RunResult, Target, run_move, run_table
 from prctl.runner.progress import Progress
 
 __all__ = [
@@ -16,4 +16,5 @@ __all__ = [
     "Target",
     "abort_on_signals",
     "run_move",
+    "run_table",
 ]

@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -103,18 +104,47 @@ def run_move(
     outcome is the returned result (an unexpected exception is re-raised after the
     record is saved)."""
     options = options or MoveOptions()
+    move_time = options.move_time
+
+    def plan(start: StartPose) -> tuple[CommandTable, Target, Meta]:
+        table = plan_table(rig, start.pose, target.x_m, target.y_m, move_time=move_time)
+        return table, target, {}
+
+    return run_table(rig, board, clock, plan, options, abort=abort, progress=progress)
+
+
+#: what a run record holds: a move to a picture point, or an identification experiment
+Kind = Literal["move", "identify"]
+
+
+def run_table(
+    rig: RigConfig,
+    board: Board,
+    clock: Clock,
+    plan: Callable[[StartPose], tuple[CommandTable, Target, Meta]],
+    options: MoveOptions | None = None,
+    *,
+    kind: Kind = "move",
+    abort: AbortRequest | None = None,
+    progress: ProgressCallback | None = None,
+) -> RunResult:
+    """Play the table `plan` makes from the measured start pose, as `run_move` plays a
+    move's: the same confirmation, safety, signals, zeroing and record. `kind` and the
+    plan's extra top-level keys go into meta.json."""
+    options = options or MoveOptions()
     abort = abort or AbortRequest()
     notify = progress or _ignore
     notify(Progress("start"))
     start = measure_start(rig, board, abort)
-    table = plan_table(rig, start.pose, target.x_m, target.y_m, move_time=options.move_time)
+    table, target, extra_meta = plan(start)
     planned = PlannedMove(start=start, table=table, target=target, mode=options.mode)
     notify(Progress("planned", ticks=table.trajectory.ticks))
     if options.confirm is not None and not options.confirm(planned):
         raise MoveCancelledError("move declined; nothing moved")
     if abort.is_set():
         raise MoveCancelledError(f"{abort.reason}; nothing moved")
-    return _play(rig, board, clock, planned, options, abort, notify)
+    extra = {"kind": kind, **extra_meta}
+    return _play(rig, board, clock, planned, options, abort, notify, extra)
 
 
 def _ignore(_progress: Progress) -> None:
@@ -141,6 +171,7 @@ def _play(
     options: MoveOptions,
     abort: AbortRequest,
     notify: ProgressCallback,
+    extra: Meta,
 ) -> RunResult:
     table = planned.table
     settle_ticks = round(rig.control.settle_time / rig.control.period)
@@ -149,16 +180,19 @@ def _play(
     run_dir = create_run_dir(options.runs_dir, rig.name, datetime.now())
     save_table(run_dir, table)
     target = planned.target
-    meta = initial_meta(
-        rig=rig,
-        board=board,
-        board_url=options.board_url,
-        clock=clock,
-        target=(target.x_m, target.y_m),
-        start=planned.start,
-        table=table,
-        mode=options.mode,
-        settle_ticks=settle_ticks,
+    meta = (
+        initial_meta(
+            rig=rig,
+            board=board,
+            board_url=options.board_url,
+            clock=clock,
+            target=(target.x_m, target.y_m),
+            start=planned.start,
+            table=table,
+            mode=options.mode,
+            settle_ticks=settle_ticks,
+        )
+        | extra
     )
     write_json_atomic(run_dir / "meta.json", meta)
     writer = SampleWriter(run_dir / "samples.csv", samples).start()

@@ -1,0 +1,184 @@
+"""`prctl identify`: run the identification experiment (or read records), fit, write the rig."""
+
+from __future__ import annotations
+
+import sys
+from contextlib import ExitStack
+from datetime import datetime
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from prctl.cli import options
+
+if TYPE_CHECKING:
+    from prctl.config import RigConfig
+    from prctl.identify.excitation import Axis
+    from prctl.identify.fit import AxisFit
+    from prctl.records.reader import RunRecord
+    from prctl.runner import PlannedMove
+
+AXIS_CHOICES = {"theta": ("theta",), "xoa": ("xoa",), "both": ("theta", "xoa")}
+
+
+def identify(
+    rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
+    write: Annotated[
+        Path, typer.Option("--write", help="the rig TOML to write with the identified values")
+    ],
+    board: Annotated[
+        str | None, typer.Option("--board", help="board URL (default: the rig's board)")
+    ] = None,
+    axis: Annotated[str, typer.Option("--axis", help="theta, xoa or both")] = "both",
+    yes: Annotated[
+        bool, typer.Option("--yes", help="start without asking for confirmation")
+    ] = False,
+    virtual_time: Annotated[
+        bool,
+        typer.Option("--virtual-time", help="simulated time, as fast as it runs (sim:// only)"),
+    ] = False,
+    runs_dir: Annotated[
+        Path, typer.Option("--runs-dir", help="where run directories are made")
+    ] = Path("runs"),
+    from_runs: Annotated[
+        list[Path] | None,
+        typer.Option(
+            "--from",
+            help="fit these run directories instead of running the experiment "
+            "(repeat the option; ordinary moves show only J and Tc)",
+        ),
+    ] = None,
+) -> None:
+    """Measure the motors' J, Tc, Ts and D; exit 0 written, 1 run stopped, 2 bad input."""
+    from prctl.errors import ConfigError
+    from prctl.records.reader import load_run
+
+    config = options.rig(rig)
+    if axis not in AXIS_CHOICES:
+        raise ConfigError(f"unknown axis {axis!r}; choose theta, xoa or both", key="--axis")
+    axes: tuple[Axis, ...] = AXIS_CHOICES[axis]  # type: ignore[assignment]
+    if write.is_dir() or write.suffix != ".toml":
+        raise ConfigError(f"{str(write)!r} is not a .toml file name", key="--write")
+    if from_runs:
+        records = [load_run(path) for path in from_runs]
+    else:
+        record = _experiment(config, axes, board, yes, virtual_time, runs_dir)
+        records = [record]
+    _fit_and_write(config, records, axes, write)
+
+
+def _experiment(
+    config: RigConfig,
+    axes: tuple[Axis, ...],
+    board: str | None,
+    yes: bool,
+    virtual_time: bool,
+    runs_dir: Path,
+) -> RunRecord:
+    """Run the experiment as `prctl run` runs a move; exits unless it completed."""
+    from prctl.boards.registry import open_board, parse_board_url
+    from prctl.cli.run import _ask, _close
+    from prctl.clock import MonotonicClock, VirtualClock
+    from prctl.errors import ConfigError
+    from prctl.identify.experiment import run_experiment
+    from prctl.records.reader import load_run
+    from prctl.runner import AbortRequest, MoveOptions, abort_on_signals
+    from prctl.runner.view import LiveView, summary_lines
+
+    url = parse_board_url(board or config.board)
+    if virtual_time and url.scheme != "sim":
+        raise ConfigError(
+            f"simulated time drives only the simulator, not {url.scheme}://; drop "
+            "--virtual-time or use --board sim://",
+            key="--virtual-time",
+        )
+    if not yes and not sys.stdin.isatty():
+        raise ConfigError(
+            "stdin is not a terminal, so the experiment cannot be confirmed; pass --yes to "
+            "start it without asking",
+            key="--yes",
+        )
+    clock = VirtualClock() if virtual_time else MonotonicClock()
+    abort = AbortRequest()
+    view = LiveView(sys.stdout, interactive=sys.stdout.isatty())
+    with ExitStack() as during_run:
+
+        def confirm(planned: PlannedMove) -> bool:
+            typer.echo(_plan_text(planned, axes))
+            if not yes and not _ask("start the experiment?"):
+                return False
+            during_run.enter_context(abort_on_signals(abort))
+            return True
+
+        typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
+        during_run.enter_context(view)
+        device = open_board(url, config, clock)
+        try:
+            run_options = MoveOptions(
+                runs_dir=runs_dir,
+                board_url=url.text,
+                confirm=confirm,
+                helper_threads=(view.native_id,),
+            )
+            result = run_experiment(
+                config, device, clock, axes, run_options, abort=abort, progress=view.update
+            )
+        finally:
+            closing = _close(device)
+    if closing is not None:
+        typer.echo(f"warning: closing the board failed: {closing}", err=True)
+    for line in summary_lines(result.meta):
+        typer.echo(line)
+    typer.echo(str(result.run_dir))
+    if result.exit_code != 0:
+        typer.echo("the experiment did not complete: nothing fitted, no rig file written", err=True)
+        raise typer.Exit(result.exit_code)
+    return load_run(result.run_dir)
+
+
+def _plan_text(planned: PlannedMove, axes: tuple[str, ...]) -> str:
+    table = planned.table
+    tr = table.trajectory
+    peak = max(float(abs(table.theta.dac).max()), float(abs(table.xoa.dac).max()))
+    return (
+        f"identification of {' then '.join(axes)}: {tr.t[-1] + tr.t[1]:.1f} s, D/A up to "
+        f"{peak:.2f} V; the config's model keeps theta in [{tr.theta.min():+.4f}, "
+        f"{tr.theta.max():+.4f}] rad and xoa in [{tr.xoa.min():.5f}, {tr.xoa.max():.5f}] m"
+    )
+
+
+def _fit_and_write(
+    config: RigConfig, records: list[RunRecord], axes: tuple[Axis, ...], write: Path
+) -> None:
+    import json
+
+    from rich.console import Console
+
+    from prctl.identify.figures import fit_figure
+    from prctl.identify.fit import fit_axis
+    from prctl.identify.report import fits_json, replacements, show_fits
+    from prctl.identify.rigfile import write_rig
+    from prctl.identify.windows import fit_keys, fit_plan
+
+    plan = fit_plan(records, axes)
+    keys = fit_keys(records)
+    typer.echo(f"fitting {', '.join(keys)} of {', '.join(axes)} ...")
+    fits: list[AxisFit] = [fit_axis(config, a, plan[a], keys) for a in axes]
+    show_fits(fits, Console())
+    for record in records:
+        figures = record.path / "figures"
+        for fit in fits:
+            png = fit_figure(config, fit, figures / f"identify-{fit.axis}.png")
+            typer.echo(f"figure: {png}")
+        (record.path / "identify.json").write_text(json.dumps(fits_json(fits), indent=2) + "\n")
+    header = [
+        f"{write.name}: {config.name} with motor values identified by `prctl identify`",
+        f"on {datetime.now().astimezone().isoformat(timespec='seconds')} from:",
+        *(f"  {record.path}" for record in records),
+        f"Everything else is {config.source} as it was; identify.json in each record holds",
+        "the fit (standard errors, residuals, what was held and why).",
+        "",
+    ]
+    write_rig(config, replacements(fits), header, write)
+    typer.echo(f"rig written: {write}")

@@ -1,0 +1,96 @@
+"""The identification experiment as a run: the excitation played by the move's runner.
+
+The excitation becomes a command table whose "planned" joints are the config model's
+prediction of the experiment (so `prctl plot` shows planned against measured, and the
+fit's starting point is visible) and whose picture point is the tip itself (target 0, 0:
+there is no picture to bring under the camera). The runner then gives it everything a
+move has: confirmation, travel, pot-range and deadline checks, faults, signals, zeroing
+and the record, marked `kind: identify` with the segments the fit needs.
+"""
+
+from __future__ import annotations
+
+from prctl.boards.base import Board
+from prctl.clock import Clock
+from prctl.config import RigConfig
+from prctl.identify.excitation import Axis, Excitation, design
+from prctl.inverse_model import AxisCommand, CommandTable, FloatArray
+from prctl.planner import Trajectory, backward_differences, tip
+from prctl.plant.dynamics import Drives
+from prctl.plant.playback import simulate_dac
+from prctl.runner import AbortRequest, MoveOptions, RunResult, Target, run_table
+from prctl.runner.meta import Meta
+from prctl.runner.progress import ProgressCallback
+from prctl.runner.start import StartPose
+
+#: the picture point is the tip: no picture offset
+TARGET = Target(0.0, 0.0)
+
+
+def _axis_command(
+    dac: FloatArray, v: FloatArray, a: FloatArray, gearing: float, amp: float
+) -> AxisCommand:
+    """The motor-shaft rates of the predicted joint, and the D/A volts to play."""
+    return AxisCommand(w=gearing * v, alpha=gearing * a, u=dac * amp, dac=dac, clipped=0)
+
+
+def excitation_table(rig: RigConfig, start: StartPose, excitation: Excitation) -> CommandTable:
+    """The excitation as a command table; its planned joints the config model's prediction."""
+    period = rig.control.period
+    predicted = simulate_dac(rig, start.pose, excitation.dac_theta, excitation.dac_xoa)
+    theta, xoa = predicted.theta[:-1], predicted.xoa[:-1]
+    theta_v, theta_a = backward_differences(theta, period)
+    xoa_v, xoa_a = backward_differences(xoa, period)
+    x_tip, y_tip = tip(rig.geometry, theta, xoa)
+    trajectory = Trajectory(
+        t=predicted.t[:-1],
+        theta=theta,
+        xoa=xoa,
+        theta_v=theta_v,
+        theta_a=theta_a,
+        xoa_v=xoa_v,
+        xoa_a=xoa_a,
+        x_sp=x_tip,
+        y_sp=y_tip,
+    )
+    drives = Drives.of(rig)
+    amp = rig.daq.amp_gain
+    return CommandTable(
+        trajectory=trajectory,
+        theta=_axis_command(excitation.dac_theta, theta_v, theta_a, drives.theta.gearing, amp),
+        xoa=_axis_command(excitation.dac_xoa, xoa_v, xoa_a, drives.xoa.gearing, amp),
+    )
+
+
+def experiment_meta(excitation: Excitation) -> Meta:
+    """What the fit needs to find each axis's ticks in the record, and how they were made."""
+    return {
+        "identify": {
+            "segments": [
+                {"axis": s.axis, "start": s.start, "stop": s.stop} for s in excitation.segments
+            ],
+            "hold_scale": excitation.hold_scale,
+            "breakaway_dac_v": excitation.breakaway_dac,
+        }
+    }
+
+
+def run_experiment(
+    rig: RigConfig,
+    board: Board,
+    clock: Clock,
+    axes: tuple[Axis, ...],
+    options: MoveOptions,
+    *,
+    abort: AbortRequest | None = None,
+    progress: ProgressCallback | None = None,
+) -> RunResult:
+    """Measure the start pose, design the experiment from it, and play it like a move."""
+
+    def plan(start: StartPose) -> tuple[CommandTable, Target, Meta]:
+        excitation = design(rig, start.pose, axes)
+        return excitation_table(rig, start, excitation), TARGET, experiment_meta(excitation)
+
+    return run_table(
+        rig, board, clock, plan, options, kind="identify", abort=abort, progress=progress
+    )
