@@ -18,12 +18,20 @@ def compare(
             "--plant", help="overlay a plant file (configs/plants/ name or path) on the run's rig"
         ),
     ] = None,
+    rig: Annotated[
+        str | None,
+        typer.Option(
+            "--rig",
+            help="replay into this rig (name or TOML, e.g. one prctl identify wrote) "
+            "instead of the run's own",
+        ),
+    ] = None,
     out: Annotated[
         Path | None,
         typer.Option(
             "--out",
             help="directory for compare.json and compare.png "
-            "(default RUN_DIR/compare, or RUN_DIR/compare-PLANT with --plant)",
+            "(default RUN_DIR/compare, -RIG with --rig, -PLANT with --plant)",
         ),
     ] = None,
 ) -> None:
@@ -33,21 +41,23 @@ def compare(
     from rich.console import Console
 
     from prctl.cli.compare_view import show_comparison
-    from prctl.config import resolve_plant, with_plant
+    from prctl.config import load_rig, resolve_plant, with_plant
     from prctl.figures.canvas import save_png
     from prctl.figures.joints import Simulated, joints_figure
     from prctl.records.reader import load_run, record_rig
     from prctl.replay import replay
 
     record = load_run(run_dir)
-    model = record_rig(record)
+    model = record_rig(record) if rig is None else load_rig(rig)
     label = f"{model.name} model"
+    name = "compare" if rig is None else f"compare-{Path(model.source).stem}"
     if plant is not None:
         model = with_plant(model, plant)
         label = f"{model.name} + {resolve_plant(plant).stem}"
+        name += f"-{resolve_plant(plant).stem}"
     replayed = replay(record, model)
     if out is None:
-        out = run_dir / ("compare" if plant is None else f"compare-{resolve_plant(plant).stem}")
+        out = run_dir / name
     simulated = Simulated(label, replayed.t, replayed.joints)
     png = save_png(joints_figure(record, simulated), out / "compare.png")
     doc = {

@@ -12,6 +12,9 @@ from prctl.figures.canvas import new_figure, save_png
 from prctl.identify.fit import AxisFit, simulated_pot, with_motor
 from prctl.runner.sensors import ai_lsb
 
+#: the residual axis's range (counts): the identified residual is about the noise
+RESIDUAL_LIMIT = 8
+
 
 def fit_figure(rig: RigConfig, fit: AxisFit, path: Path) -> Path:
     """Draw the axis's fit to `path` (PNG); windows follow each other on one time axis."""
@@ -33,13 +36,26 @@ def fit_figure(rig: RigConfig, fit: AxisFit, path: Path) -> Path:
         paths.plot(t, window.pot, "k.", ms=2, label="measured" if labels else None)
         paths.plot(t, config_pot, "r-", lw=1, label="config values" if labels else None)
         paths.plot(t, identified_pot, "b-", lw=1, label="identified values" if labels else None)
-        residuals.plot(t, (config_pot - window.pot) / lsb, "r-", lw=0.7)
-        residuals.plot(t, (identified_pot - window.pot) / lsb, "b-", lw=0.7)
+        residuals.plot(
+            t,
+            (config_pot - window.pot) / lsb,
+            "r-",
+            lw=0.7,
+            label=f"config values (clipped at ±{RESIDUAL_LIMIT})" if labels else None,
+        )
+        residuals.plot(
+            t,
+            (identified_pot - window.pot) / lsb,
+            "b-",
+            lw=0.7,
+            label="identified values" if labels else None,
+        )
     paths.set_ylabel(f"{fit.axis} pot (V)")
     paths.legend(loc="upper right")
     residuals.set_ylabel("simulated − measured (counts)")
     residuals.set_xlabel("time in the fitted windows (s)")
-    residuals.set_ylim(-8, 8)
+    residuals.set_ylim(-RESIDUAL_LIMIT, RESIDUAL_LIMIT)
+    residuals.legend(loc="upper right")
     for ax in (paths, residuals):
         ax.grid(True, alpha=0.3)
     return save_png(fig, path)

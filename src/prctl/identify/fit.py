@@ -43,8 +43,10 @@ FloatArray = NDArray[np.float64]
 UNITS = {"J": "kg*m**2", "Tc": "N*m", "Ts": "N*m", "D": "N*m*s/rad"}
 EXPERIMENT_KEYS = ("J", "Tc", "Ts", "D")
 MOVE_KEYS = ("J", "Tc")
-#: relative difference steps for the Jacobian; Ts's spans four ticks of the slow ramp
-DIFF_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "D": 0.05}
+#: relative difference steps for the Jacobian, first stage: Ts's spans four ticks of the
+#: slow ramp; then, Ts held, the fine ones
+COARSE_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "D": 0.05}
+FINE_STEP = {"J": 0.01, "Tc": 0.002, "D": 0.01}
 #: no value is allowed below this share of the config's (D may reach 0)
 LOWER = {"J": 0.05, "Tc": 0.05, "Ts": 0.05, "D": 0.0}
 HELD = {
@@ -119,46 +121,83 @@ def rms(values: FloatArray) -> float:
     return float(np.sqrt(np.mean(values**2))) if values.size else 0.0
 
 
-def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequence[str]) -> AxisFit:
-    """Fit `keys` of the axis's motor to its windows, starting from the config's values."""
+@dataclass(frozen=True)
+class _Stage:
+    values: dict[str, float]
+    errors: dict[str, float]
+    fun: FloatArray
+    calls: int
+
+
+def _solve(
+    rig: RigConfig,
+    axis: Axis,
+    windows: Sequence[Window],
+    start: dict[str, float],
+    steps: dict[str, float],
+) -> _Stage:
+    """Least squares over the keys of `steps` (their Jacobian difference steps), from
+    `start`; the axis's other motor values as in `rig`."""
     from scipy.optimize import least_squares
 
-    motor = getattr(rig, axis).motor
-    config = {key: float(getattr(motor, key)) for key in UNITS}
-    # the free values in units of the config's, so that the fit sees numbers near 1
-    scale = np.array([config[key] for key in keys])
+    keys = list(steps)
+    # the free values in units of the starting ones, so that the fit sees numbers near 1
+    scale = np.array([start[key] for key in keys])
     calls = [0]
-
-    def model(x: FloatArray) -> RigConfig:
-        return with_motor(rig, axis, dict(zip(keys, (x * scale).tolist(), strict=True)))
 
     def residuals(x: FloatArray) -> FloatArray:
         calls[0] += 1
-        return residual_counts(model(x), windows)
+        values = dict(zip(keys, (x * scale).tolist(), strict=True))
+        return residual_counts(with_motor(rig, axis, values), windows)
 
-    x0 = np.ones(len(keys))
-    lower = np.array([LOWER[key] for key in keys])
+    config = getattr(rig, axis).motor
+    lower = np.array([LOWER[key] * getattr(config, key) for key in keys]) / scale
     result = least_squares(
         residuals,
-        x0,
+        np.ones(len(keys)),
         bounds=(lower, np.inf),
-        diff_step=np.array([DIFF_STEP[key] for key in keys]),
+        diff_step=np.array([steps[key] for key in keys]),
         x_scale="jac",
         xtol=1e-3,
         ftol=1e-4,
     )
     errors = _standard_errors(result.jac, result.fun, len(keys)) * scale
-    values = dict(zip(keys, (result.x * scale).tolist(), strict=True))
+    return _Stage(
+        values=dict(zip(keys, (result.x * scale).tolist(), strict=True)),
+        errors=dict(zip(keys, errors.tolist(), strict=True)),
+        fun=result.fun,
+        calls=calls[0],
+    )
+
+
+def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequence[str]) -> AxisFit:
+    """Fit `keys` of the axis's motor to its windows, starting from the config's values.
+
+    Two stages: all keys with difference steps wide enough to see through Ts's staircase
+    and the stick events' small jumps; then, Ts held where the first put it, the smooth
+    rest with fine steps (the wide steps leave Tc and D traded against each other by a
+    few tenths of a percent, which a move at low speed shows).
+    """
+    motor = getattr(rig, axis).motor
+    config = {key: float(getattr(motor, key)) for key in UNITS}
+    coarse = _solve(rig, axis, windows, config, {key: COARSE_STEP[key] for key in keys})
+    values, errors, fun, calls = coarse.values, coarse.errors, coarse.fun, coarse.calls
+    smooth = [key for key in keys if key != "Ts"]
+    if "Ts" in keys and smooth:
+        fixed = with_motor(rig, axis, {"Ts": values["Ts"]})
+        fine = _solve(fixed, axis, windows, values, {key: FINE_STEP[key] for key in smooth})
+        values, errors = values | fine.values, errors | fine.errors
+        fun, calls = fine.fun, calls + fine.calls
     held = dict(HELD) | ({} if set(keys) >= set(EXPERIMENT_KEYS) else MOVE_HELD)
     return AxisFit(
         axis=axis,
-        config={key: config[key] for key in UNITS},
+        config=config,
         values=values,
-        errors=dict(zip(keys, errors.tolist(), strict=True)),
+        errors=errors,
         held={key: why for key, why in held.items() if key not in keys},
         rms_counts_config=rms(residual_counts(rig, windows)),
-        rms_counts=rms(result.fun),
-        simulations=calls[0] + 1,
+        rms_counts=rms(fun),
+        simulations=calls + 1,
         windows=tuple(windows),
     )
 

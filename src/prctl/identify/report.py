@@ -51,9 +51,9 @@ def replacements(fits: Sequence[AxisFit]) -> dict[str, Replacement]:
         if ts != fit.config["Ts"]:
             values["Ts"] = ts
         for key, value in values.items():
-            error = fit.errors.get(key)
-            comment = f"identified, ± {error:.2g} {UNITS[key]} (1 sigma)" if error else "identified"
-            out[f"{fit.axis}.motor.{key}"] = Replacement(value, UNITS[key], comment)
+            out[f"{fit.axis}.motor.{key}"] = Replacement(
+                value, UNITS[key], "identified", fit.errors.get(key)
+            )
     return out
 
 

@@ -27,11 +27,13 @@ _QUANTITY = re.compile(r'^"\s*[-+0-9.eE]+\s+([^"]+)"')
 
 @dataclass(frozen=True)
 class Replacement:
-    """A key's new value in SI, its SI unit ("" for a plain number) and a line comment."""
+    """A key's new value in SI, its SI unit ("" for a plain number), a note for its line
+    and the value's standard error (SI), written in the line's unit."""
 
     value: float
     unit: str
-    comment: str = ""
+    note: str = ""
+    error: float | None = None
 
 
 def _unit_of(line_value: str, si_unit: str) -> str:
@@ -40,17 +42,19 @@ def _unit_of(line_value: str, si_unit: str) -> str:
     return found.group(1).strip() if found else si_unit
 
 
-def literal(replacement: Replacement, unit: str) -> str:
-    """The TOML value: a quoted quantity in `unit`, or a bare number without a unit."""
-    if not replacement.unit:
-        return f"{replacement.value:.6g}"
-    return f'"{from_si(replacement.value, unit):.6g} {unit}"'
+def _in(value: float, unit: str) -> float:
+    return from_si(value, unit) if unit else value
 
 
 def _line(key: str, replacement: Replacement, old_value: str | None) -> str:
-    unit = _unit_of(old_value, replacement.unit) if old_value and replacement.unit else ""
-    text = f"{key} = {literal(replacement, unit or replacement.unit)}"
-    return f"{text}  # {replacement.comment}" if replacement.comment else text
+    """`key = value  # note, ± error`, the value quoted with its unit when it has one."""
+    unit = _unit_of(old_value, replacement.unit) if old_value else replacement.unit
+    number = f"{_in(replacement.value, unit):.6g}"
+    text = f'{key} = "{number} {unit}"' if unit else f"{key} = {number}"
+    comment = replacement.note
+    if replacement.error is not None:
+        comment += f", ± {_in(replacement.error, unit):.2g} (1 sigma)"
+    return f"{text}  # {comment}" if comment else text
 
 
 def replace_keys(text: str, replacements: Mapping[str, Replacement]) -> str:
