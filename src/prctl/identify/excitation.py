@@ -42,7 +42,7 @@ AXES: tuple[Axis, ...] = ("theta", "xoa")
 #: pieces joined by straight lines; "hold" pieces have their durations scaled
 QUICK = (0.5, 0.2)
 SLOW = (1.6, 2.2)
-HOLDS = ((1.6, 0.4), (2.4, 0.4), (1.2, 0.4))
+HOLDS = ((1.6, 0.4), (3.5, 0.4), (1.0, 0.4))
 RAMP_DOWN = 0.6  # s, from the last hold to 0 V
 REST = 0.5  # s at 0 V after each segment: the shaft is stuck again before the next
 #: the square wave's level (break-away volts), its half period and how many periods
@@ -50,7 +50,7 @@ SQUARE = (2.4, 0.06, 6)
 #: the joint may use this share of the room between its start and its nearer travel limit
 TRAVEL_SHARE = 0.4
 #: hold-time scales tried in turn, longest first
-HOLD_SCALES = (1.0, 0.5, 0.25)
+HOLD_SCALES = (2.0, 1.0, 0.5, 0.25)
 DIRECTIONS = (1.0, -1.0, -1.0, 1.0)
 
 

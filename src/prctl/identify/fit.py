@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,6 +47,9 @@ MOVE_KEYS = ("J", "Tc")
 #: slow ramp; then, Ts held, the fine ones
 COARSE_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "D": 0.05}
 FINE_STEP = {"J": 0.01, "Tc": 0.002, "D": 0.01}
+#: the fine stage's evaluations (besides its Jacobians'): the stick events make its last
+#: steps crawl long after the values stopped changing in their third digit
+FINE_ITERATIONS = 10
 #: no value is allowed below this share of the config's (D may reach 0)
 LOWER = {"J": 0.05, "Tc": 0.05, "Ts": 0.05, "D": 0.0}
 HELD = {
@@ -135,6 +138,8 @@ def _solve(
     windows: Sequence[Window],
     start: dict[str, float],
     steps: dict[str, float],
+    tolerance: float,
+    iterations: int | None = None,
 ) -> _Stage:
     """Least squares over the keys of `steps` (their Jacobian difference steps), from
     `start`; the axis's other motor values as in `rig`."""
@@ -158,8 +163,9 @@ def _solve(
         bounds=(lower, np.inf),
         diff_step=np.array([steps[key] for key in keys]),
         x_scale="jac",
-        xtol=1e-3,
-        ftol=1e-4,
+        xtol=tolerance,
+        ftol=tolerance**2,
+        max_nfev=iterations,
     )
     errors = _standard_errors(result.jac, result.fun, len(keys)) * scale
     return _Stage(
@@ -170,22 +176,34 @@ def _solve(
     )
 
 
+def _head(window: Window) -> Window:
+    """The window's first half: an experiment's + and - segments, back where it started."""
+    n = max(window.pot.size // 2, 1)
+    return replace(
+        window, dac_theta=window.dac_theta[:n], dac_xoa=window.dac_xoa[:n], pot=window.pot[:n]
+    )
+
+
 def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequence[str]) -> AxisFit:
     """Fit `keys` of the axis's motor to its windows, starting from the config's values.
 
-    Two stages: all keys with difference steps wide enough to see through Ts's staircase
-    and the stick events' small jumps; then, Ts held where the first put it, the smooth
-    rest with fine steps (the wide steps leave Tc and D traded against each other by a
-    few tenths of a percent, which a move at low speed shows).
+    Two stages: all keys on the first half of each window with difference steps wide
+    enough to see through Ts's staircase and the stick events' small jumps; then, Ts
+    held where the first put it, the smooth rest on the whole windows with fine steps
+    and tight tolerances (the first stage leaves Tc and D traded against each other by
+    a few tenths of a percent, and a table at low speed shows that much).
     """
     motor = getattr(rig, axis).motor
     config = {key: float(getattr(motor, key)) for key in UNITS}
-    coarse = _solve(rig, axis, windows, config, {key: COARSE_STEP[key] for key in keys})
+    coarse = _solve(
+        rig, axis, [_head(w) for w in windows], config, {k: COARSE_STEP[k] for k in keys}, 1e-3
+    )
     values, errors, fun, calls = coarse.values, coarse.errors, coarse.fun, coarse.calls
     smooth = [key for key in keys if key != "Ts"]
     if "Ts" in keys and smooth:
         fixed = with_motor(rig, axis, {"Ts": values["Ts"]})
-        fine = _solve(fixed, axis, windows, values, {key: FINE_STEP[key] for key in smooth})
+        steps = {key: FINE_STEP[key] for key in smooth}
+        fine = _solve(fixed, axis, windows, values, steps, 1e-6, FINE_ITERATIONS)
         values, errors = values | fine.values, errors | fine.errors
         fun, calls = fine.fun, calls + fine.calls
     held = dict(HELD) | ({} if set(keys) >= set(EXPERIMENT_KEYS) else MOVE_HELD)
