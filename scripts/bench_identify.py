@@ -3,8 +3,9 @@
 In-process and in virtual time, per plant overlay: the experiment (both axes, board
 `sim://?plant=PLANT&noise=0.002&seed=1`), then the fit of each axis. Figures: wall
 seconds of the experiment and of each fit, the number of simulations each fit ran, and
-their speed in simulated seconds per wall second; also the whole command as a fresh
-process (imports, figures and the rig file included). The issue's budget is 30 s for
+their speed in simulated seconds per wall second, the identified values' error against
+the overlay's in percent; also the whole command as a fresh process (imports, figures and
+the rig file included). The issue's budget is 30 s for
 both axes on this 2-core machine.
 """
 
@@ -21,7 +22,7 @@ from typing import Any
 
 from prctl.boards.registry import open_board
 from prctl.clock import VirtualClock
-from prctl.config import load_rig
+from prctl.config import load_rig, with_plant
 from prctl.identify.excitation import AXES
 from prctl.identify.experiment import run_experiment
 from prctl.identify.fit import fit_axis
@@ -35,6 +36,7 @@ PLANTS = {"prototype-tables": "prototype", "model-tables": "model"}
 
 def bench(plant: str, rig_name: str, runs: Path) -> dict[str, Any]:
     rig = load_rig(rig_name)
+    truth = with_plant(rig, plant)
     clock = VirtualClock()
     board = open_board(f"sim://?plant={plant}&noise=0.002&seed=1", rig, clock)
     start = time.perf_counter()
@@ -55,6 +57,11 @@ def bench(plant: str, rig_name: str, runs: Path) -> dict[str, Any]:
             "simulations": fit.simulations,
             "simulated_s_per_wall_s": simulated / wall,
             "rms_counts": fit.rms_counts,
+            # against the overlay's values, which the simulated board ran
+            "error_pct": {
+                key: 100.0 * (value / getattr(getattr(truth, axis).motor, key) - 1.0)
+                for key, value in fit.values.items()
+            },
         }
     figures["total_s"] = figures["experiment_s"] + sum(figures[a]["fit_s"] for a in AXES)
     return figures

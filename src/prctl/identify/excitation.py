@@ -16,9 +16,10 @@ directions + − − + so the joint visits both sides of its start and comes bac
   only a tick or two (the model rig's);
 - a rest.
 
-The hold times are shortened until the config's model of the rig stays within
-`TRAVEL_SHARE` of the room the joint has on its nearer side: the rig may move more than
-its config predicts, and the runner's travel check stays the backstop. Pure: the only
+The hold times are scaled, from twice the nominal down to a quarter, to the longest whose
+path by the config's model of the rig stays within `TRAVEL_SHARE` of the room the joint
+has on its nearer side (long holds pin down Tc against D; the rig may move more than its
+config predicts, and the runner's travel check stays the backstop). Pure: the only
 simulation is the plant model of the config.
 """
 
@@ -49,7 +50,7 @@ REST = 0.5  # s at 0 V after each segment: the shaft is stuck again before the n
 SQUARE = (2.4, 0.06, 6)
 #: the joint may use this share of the room between its start and its nearer travel limit
 TRAVEL_SHARE = 0.4
-#: hold-time scales tried in turn, longest first
+#: hold-time scales tried in turn, longest first (the longest where the travel allows)
 HOLD_SCALES = (2.0, 1.0, 0.5, 0.25)
 DIRECTIONS = (1.0, -1.0, -1.0, 1.0)
 
