@@ -198,19 +198,20 @@ def test_tables_from_the_identified_values_land_where_the_true_ones_do(
     assert landed == LANDING[identified.plant]
 
 
-def test_from_an_ordinary_move_only_j_and_tc_are_fitted(tmp_path: Path) -> None:
+def test_from_an_ordinary_move_only_tc_is_fitted(tmp_path: Path) -> None:
     board = f"sim://?plant=prototype-tables&{NOISE}&seed=7"
     moved, run_dir = run_cli(tmp_path / "runs", "--virtual-time", "--board", board)
     assert moved.returncode == 0, moved.stderr
     out = tmp_path / "from-move.toml"
     result = prctl("identify", "--rig", "prototype", "--from", run_dir, "--write", out)
     assert result.returncode == 0, result.stderr
-    assert "fitting J, Tc of theta, xoa" in result.stdout
+    assert "fitting Tc of theta, xoa" in result.stdout
     assert "Ts held: a move's break-away pulse only bounds it from above" in result.stdout
     fits = json.loads((run_dir / "identify.json").read_text())
-    assert set(fits["theta"]["values"]) == {"J", "Tc"}
+    assert set(fits["theta"]["values"]) == {"Tc"}
     shipped, found = load_rig("prototype"), load_rig(str(out))
     assert found.theta.motor.Ts == shipped.theta.motor.Ts
+    assert found.theta.motor.J == shipped.theta.motor.J
     # the move's overshoot says Tc is lower than the shipped value, as Table C.4 prints
     assert found.theta.motor.Tc < shipped.theta.motor.Tc
 

@@ -53,7 +53,7 @@ def test_the_fit_recovers_the_rigs_motor(fitted: AxisFit) -> None:
 def test_errors_are_stated_and_the_unobservable_is_held(fitted: AxisFit) -> None:
     for key in EXPERIMENT_KEYS:
         assert 0 < fitted.errors[key] < 0.05 * fitted.values[key] + 1e-7
-    assert set(fitted.held) == {"Kb", "stribeck_velocity"}
+    assert set(fitted.held) == {"R, Kt, L, gear_ratio", "Kb", "stribeck_velocity"}
     assert "one damping" in fitted.held["Kb"]
     assert fitted.simulations > len(EXPERIMENT_KEYS)
 
@@ -76,4 +76,4 @@ def test_a_move_fits_fewer_values_and_says_why(window: Window) -> None:
     )
     fit = fit_axis(load_rig("prototype"), "theta", [short], MOVE_KEYS)
     assert set(fit.values) == set(MOVE_KEYS)
-    assert {"Ts", "D", "Kb"} <= set(fit.held)
+    assert {"J", "Ts", "D", "Kb"} <= set(fit.held)

@@ -19,7 +19,11 @@ if TYPE_CHECKING:
     from prctl.records.reader import RunRecord
     from prctl.runner import PlannedMove
 
-AXIS_CHOICES = {"theta": ("theta",), "xoa": ("xoa",), "both": ("theta", "xoa")}
+AXIS_CHOICES: dict[str, tuple[Axis, ...]] = {
+    "theta": ("theta",),
+    "xoa": ("xoa",),
+    "both": ("theta", "xoa"),
+}
 
 
 def identify(
@@ -46,7 +50,7 @@ def identify(
         typer.Option(
             "--from",
             help="fit these run directories instead of running the experiment "
-            "(repeat the option; ordinary moves show only J and Tc)",
+            "(repeat the option; from ordinary moves only Tc)",
         ),
     ] = None,
 ) -> None:
@@ -57,7 +61,7 @@ def identify(
     config = options.rig(rig)
     if axis not in AXIS_CHOICES:
         raise ConfigError(f"unknown axis {axis!r}; choose theta, xoa or both", key="--axis")
-    axes: tuple[Axis, ...] = AXIS_CHOICES[axis]  # type: ignore[assignment]
+    axes = AXIS_CHOICES[axis]
     if write.is_dir() or write.suffix != ".toml":
         raise ConfigError(f"{str(write)!r} is not a .toml file name", key="--write")
     if from_runs:
@@ -141,8 +145,9 @@ def _plan_text(planned: PlannedMove, axes: tuple[str, ...]) -> str:
     table = planned.table
     tr = table.trajectory
     peak = max(float(abs(table.theta.dac).max()), float(abs(table.xoa.dac).max()))
+    duration = tr.ticks * float(tr.t[1] - tr.t[0])
     return (
-        f"identification of {' then '.join(axes)}: {tr.t[-1] + tr.t[1]:.1f} s, D/A up to "
+        f"identification of {' then '.join(axes)}: {duration:.1f} s, D/A up to "
         f"{peak:.2f} V; the config's model keeps theta in [{tr.theta.min():+.4f}, "
         f"{tr.theta.max():+.4f}] rad and xoa in [{tr.xoa.min():.5f}, {tr.xoa.max():.5f}] m"
     )

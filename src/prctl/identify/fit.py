@@ -3,7 +3,8 @@
 The model is `prctl.plant` itself (the code the simulated board runs), played with the
 record's D/A volts from the record's pose; the residual is simulated minus measured pot
 volts in A/D counts. What voltage and position alone can tell, with R, Kt, L and the
-gearing given:
+gearing given (the fit sees torques only through Kt/R, so an error in Kt scales every
+identified torque alike):
 
 - the torque balance is Kt (V - Kb w)/R = J' dw/dt + friction + D w, so Kb and D act as
   one damping Kt Kb/R + D: Kb is held at the config's value and D is fitted (D then
@@ -14,8 +15,10 @@ gearing given:
 - the Stribeck velocity is held: the experiment's shafts pass through speeds below a few
   w_s only in the milliseconds after break-away and before sticking, which move the pot
   by less than a count;
-- from an ordinary move only J and Tc are fitted: the move's break-away pulse only bounds
-  Ts from above, and its slow speeds leave D below the noise.
+- from an ordinary move only Tc is fitted: the move's break-away pulse only bounds Ts
+  from above, its slow speeds leave D below the noise, and its gentle accelerations
+  leave J·alpha far below the friction (a fit of J to a move wanders by tens of percent
+  at no cost in the residual).
 
 Ts's effect is a staircase (the shaft lets go at a tick), so the Jacobian's difference
 step for it spans a few ramp ticks. scipy is imported here, when a fit runs, so that the
@@ -42,7 +45,7 @@ FloatArray = NDArray[np.float64]
 #: every motor key a fit may free, with its SI unit (for the rig file and the table)
 UNITS = {"J": "kg*m**2", "Tc": "N*m", "Ts": "N*m", "D": "N*m*s/rad"}
 EXPERIMENT_KEYS = ("J", "Tc", "Ts", "D")
-MOVE_KEYS = ("J", "Tc")
+MOVE_KEYS = ("Tc",)
 #: relative difference steps for the Jacobian, first stage: Ts's spans four ticks of the
 #: slow ramp; then, Ts held, the fine ones
 COARSE_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "D": 0.05}
@@ -53,11 +56,14 @@ FINE_ITERATIONS = 10
 #: no value is allowed below this share of the config's (D may reach 0)
 LOWER = {"J": 0.05, "Tc": 0.05, "Ts": 0.05, "D": 0.0}
 HELD = {
+    "R, Kt, L, gear_ratio": "given: every identified torque is in the config's Kt/R (a Kt "
+    "that is 1 % off scales J, Tc, Ts and D by 1 % alike)",
     "Kb": "held: with R and Kt given, Kb and D act as one damping Kt*Kb/R + D; D is fitted",
     "stribeck_velocity": "held: the shaft passes speeds below a few w_s only for "
     "milliseconds at break-away and stops",
 }
 MOVE_HELD = {
+    "J": "held: a move's accelerations leave J*alpha far below the friction",
     "Ts": "held: a move's break-away pulse only bounds it from above",
     "D": "held: a move's speeds leave it below the noise",
 }
@@ -187,25 +193,25 @@ def _head(window: Window) -> Window:
 def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequence[str]) -> AxisFit:
     """Fit `keys` of the axis's motor to its windows, starting from the config's values.
 
-    Two stages: all keys on the first half of each window with difference steps wide
-    enough to see through Ts's staircase and the stick events' small jumps; then, Ts
-    held where the first put it, the smooth rest on the whole windows with fine steps
-    and tight tolerances (the first stage leaves Tc and D traded against each other by
-    a few tenths of a percent, and a table at low speed shows that much).
+    With Ts among the keys, first all of them on the first half of each window, with
+    difference steps wide enough to see through Ts's staircase and the stick events'
+    small jumps. Then, Ts held (where the first stage put it, else the config's), the
+    smooth rest on the whole windows with fine steps and tight tolerances: the first
+    stage leaves Tc and D traded against each other by a few tenths of a percent, and a
+    table at low speed shows that much.
     """
     motor = getattr(rig, axis).motor
     config = {key: float(getattr(motor, key)) for key in UNITS}
-    coarse = _solve(
-        rig, axis, [_head(w) for w in windows], config, {k: COARSE_STEP[k] for k in keys}, 1e-3
-    )
-    values, errors, fun, calls = coarse.values, coarse.errors, coarse.fun, coarse.calls
-    smooth = [key for key in keys if key != "Ts"]
-    if "Ts" in keys and smooth:
-        fixed = with_motor(rig, axis, {"Ts": values["Ts"]})
-        steps = {key: FINE_STEP[key] for key in smooth}
-        fine = _solve(fixed, axis, windows, values, steps, 1e-6, FINE_ITERATIONS)
-        values, errors = values | fine.values, errors | fine.errors
-        fun, calls = fine.fun, calls + fine.calls
+    values, errors, calls = dict(config), {}, 0
+    if "Ts" in keys:
+        steps = {key: COARSE_STEP[key] for key in keys}
+        coarse = _solve(rig, axis, [_head(w) for w in windows], config, steps, 1e-3)
+        values, errors, calls = values | coarse.values, coarse.errors, coarse.calls
+    fixed = with_motor(rig, axis, {"Ts": values["Ts"]})
+    steps = {key: FINE_STEP[key] for key in keys if key != "Ts"}
+    fine = _solve(fixed, axis, windows, values, steps, 1e-6, FINE_ITERATIONS)
+    values = {key: (values | fine.values)[key] for key in keys}
+    errors = errors | fine.errors
     held = dict(HELD) | ({} if set(keys) >= set(EXPERIMENT_KEYS) else MOVE_HELD)
     return AxisFit(
         axis=axis,
@@ -214,8 +220,8 @@ def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequen
         errors=errors,
         held={key: why for key, why in held.items() if key not in keys},
         rms_counts_config=rms(residual_counts(rig, windows)),
-        rms_counts=rms(fun),
-        simulations=calls + 1,
+        rms_counts=rms(fine.fun),
+        simulations=calls + fine.calls + 1,
         windows=tuple(windows),
     )
 
