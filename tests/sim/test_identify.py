@@ -202,6 +202,7 @@ def test_from_an_ordinary_move_only_tc_is_fitted(tmp_path: Path) -> None:
     board = f"sim://?plant=prototype-tables&{NOISE}&seed=7"
     moved, run_dir = run_cli(tmp_path / "runs", "--virtual-time", "--board", board)
     assert moved.returncode == 0, moved.stderr
+    assert run_dir is not None
     out = tmp_path / "from-move.toml"
     result = prctl("identify", "--rig", "prototype", "--from", run_dir, "--write", out)
     assert result.returncode == 0, result.stderr
