@@ -225,13 +225,22 @@ def _no_file_and_zeroed(tmp: Path) -> dict[str, object]:
     return m
 
 
-@pytest.mark.parametrize(("fault", "status"), [("ai-error", "failed"), ("runaway", "aborted")])
-def test_a_fault_ends_the_experiment_like_a_move(tmp_path: Path, fault: str, status: str) -> None:
+@pytest.mark.parametrize(
+    ("fault", "status", "reason"),
+    [
+        ("ai-error", "failed", "board error: simulated fault: the A/D read failed"),
+        ("runaway", "aborted", "theta = "),
+        ("stuck-pot", "aborted", "both potentiometer readings unchanged"),
+    ],
+)
+def test_a_fault_ends_the_experiment_like_a_move(
+    tmp_path: Path, fault: str, status: str, reason: str
+) -> None:
     result = identify(tmp_path, "prototype", "prototype-tables", f"fault={fault}", "at=3")
     assert result.returncode == 1, result.stderr
     assert "nothing fitted, no rig file written" in result.stderr
     m = _no_file_and_zeroed(tmp_path)
-    assert m["status"] == status
+    assert m["status"] == status and m["reason"].startswith(reason), m["reason"]
 
 
 IDENTIFY = (sys.executable, "-m", "prctl", "identify", "--rig", "prototype", "--yes")

@@ -12,11 +12,15 @@ import pytest
 from prctl.boards.registry import open_board
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
-from prctl.identify.excitation import design
-from prctl.identify.experiment import run_experiment
+from prctl.errors import SafetyError
+from prctl.identify.excitation import breakaway_dac, design
+from prctl.identify.experiment import must_move, run_experiment
+from prctl.moveplan import home_pose
 from prctl.records.reader import load_run
 from prctl.replay import recorded_start
 from prctl.runner import MoveOptions, RunResult, Target, run_move
+from prctl.runner.control import Schedule
+from prctl.runner.safety import FROZEN_TICKS, SafetyMonitor
 
 IN = 0.0254
 
@@ -68,3 +72,26 @@ def test_a_move_is_of_kind_move(tmp_path: Path) -> None:
     finally:
         board.close()
     assert json.loads((result.run_dir / "meta.json").read_text())["kind"] == "move"
+
+
+def test_frozen_pots_stop_it_only_where_the_shaft_must_move() -> None:
+    rig = load_rig("prototype")
+    excitation = design(rig, home_pose(rig), ("theta",))
+    mask = must_move(rig, excitation)
+    dac = np.abs(excitation.dac_theta)
+    # only after a quarter second beyond twice the break-away volts: the fast hold and
+    # the square wave, never a ramp, the slow holds or a rest
+    assert any(mask)
+    for tick in np.flatnonzero(mask):
+        assert np.all(dac[tick - FROZEN_TICKS + 1 : tick + 1] >= 2 * breakaway_dac(rig, "theta"))
+    ticks = excitation.ticks
+    schedule = Schedule([0.0] * ticks, [0.085] * ticks, [0.0] * ticks, [0.0] * ticks, ticks)
+    first = int(np.flatnonzero(mask)[0])
+    monitor = SafetyMonitor(rig, schedule, mask)
+    with pytest.raises(SafetyError, match="an axis was driven well past break-away"):
+        for k in range(first - FROZEN_TICKS, first + 1):
+            monitor.check(k, k * 0.01, 0.0, 0.0, 0.0, 0.085)
+    # the same frozen readings before it pass
+    calm = SafetyMonitor(rig, schedule, mask)
+    for k in range(first):
+        calm.check(k, k * 0.01, 0.0, 0.0, 0.0, 0.085)

@@ -10,21 +10,26 @@ and the record, marked `kind: identify` with the segments the fit needs.
 
 from __future__ import annotations
 
+import numpy as np
+
 from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
-from prctl.identify.excitation import Axis, Excitation, design
+from prctl.identify.excitation import Axis, Excitation, breakaway_dac, design
 from prctl.inverse_model import AxisCommand, CommandTable, FloatArray
 from prctl.planner import Trajectory, backward_differences, tip
 from prctl.plant.dynamics import Drives
 from prctl.plant.playback import simulate_dac
-from prctl.runner import AbortRequest, MoveOptions, RunResult, Target, run_table
+from prctl.runner import AbortRequest, MoveOptions, Prepared, RunResult, Target, run_table
 from prctl.runner.meta import Meta
 from prctl.runner.progress import ProgressCallback
+from prctl.runner.safety import FROZEN_TICKS
 from prctl.runner.start import StartPose
 
 #: the picture point is the tip: no picture offset
 TARGET = Target(0.0, 0.0)
+#: commanded past this many times the config's break-away volts, a shaft moves
+MUST_MOVE = 2.0
 
 
 def _axis_command(
@@ -62,6 +67,20 @@ def excitation_table(rig: RigConfig, start: StartPose, excitation: Excitation) -
     )
 
 
+def must_move(rig: RigConfig, excitation: Excitation) -> list[bool]:
+    """Per tick, whether the driven axis has been commanded past `MUST_MOVE` times its
+    config's break-away volts for the last FROZEN_TICKS: its pot must be changing then,
+    unless the rig's Ts is that far above its config's."""
+    driven = np.zeros(excitation.ticks, dtype=bool)
+    for segment in excitation.segments:
+        dac = excitation.dac_theta if segment.axis == "theta" else excitation.dac_xoa
+        part = slice(segment.start, segment.stop)
+        driven[part] = np.abs(dac[part]) >= MUST_MOVE * breakaway_dac(rig, segment.axis)
+    # ticks k whose last FROZEN_TICKS commands were all beyond it
+    run = np.convolve(driven, np.ones(FROZEN_TICKS), mode="full")[: excitation.ticks]
+    return [bool(x) for x in run >= FROZEN_TICKS]
+
+
 def experiment_meta(excitation: Excitation) -> Meta:
     """What the fit needs to find each axis's ticks in the record, and how they were made."""
     return {
@@ -87,9 +106,14 @@ def run_experiment(
 ) -> RunResult:
     """Measure the start pose, design the experiment from it, and play it like a move."""
 
-    def plan(start: StartPose) -> tuple[CommandTable, Target, Meta]:
+    def plan(start: StartPose) -> Prepared:
         excitation = design(rig, start.pose, axes)
-        return excitation_table(rig, start, excitation), TARGET, experiment_meta(excitation)
+        return Prepared(
+            excitation_table(rig, start, excitation),
+            TARGET,
+            experiment_meta(excitation),
+            must_move(rig, excitation),
+        )
 
     return run_table(
         rig, board, clock, plan, options, kind="identify", abort=abort, progress=progress

@@ -4,13 +4,22 @@ Use `run_move` from the command line or a service thread alike; see `prctl.runne
 """
 
 from prctl.runner.abort import AbortRequest, abort_on_signals
-from prctl.runner.move import MoveOptions, PlannedMove, RunResult, Target, run_move, run_table
+from prctl.runner.move import (
+    MoveOptions,
+    PlannedMove,
+    Prepared,
+    RunResult,
+    Target,
+    run_move,
+    run_table,
+)
 from prctl.runner.progress import Progress
 
 __all__ = [
     "AbortRequest",
     "MoveOptions",
     "PlannedMove",
+    "Prepared",
     "Progress",
     "RunResult",
     "Target",

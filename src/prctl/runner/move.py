@@ -106,9 +106,9 @@ def run_move(
     options = options or MoveOptions()
     move_time = options.move_time
 
-    def plan(start: StartPose) -> tuple[CommandTable, Target, Meta]:
+    def plan(start: StartPose) -> Prepared:
         table = plan_table(rig, start.pose, target.x_m, target.y_m, move_time=move_time)
-        return table, target, {}
+        return Prepared(table, target)
 
     return run_table(rig, board, clock, plan, options, abort=abort, progress=progress)
 
@@ -117,11 +117,23 @@ def run_move(
 Kind = Literal["move", "identify"]
 
 
+@dataclass(frozen=True)
+class Prepared:
+    """What a run plays, made once the start pose is known: its table and picture point,
+    extra top-level meta.json keys and, per table tick, where frozen pots mean a dead
+    sensor (None: a move's rule, see `SafetyMonitor`)."""
+
+    table: CommandTable
+    target: Target
+    meta: Meta = field(default_factory=dict)
+    must_move: list[bool] | None = None
+
+
 def run_table(
     rig: RigConfig,
     board: Board,
     clock: Clock,
-    plan: Callable[[StartPose], tuple[CommandTable, Target, Meta]],
+    plan: Callable[[StartPose], Prepared],
     options: MoveOptions | None = None,
     *,
     kind: Kind = "move",
@@ -130,21 +142,22 @@ def run_table(
 ) -> RunResult:
     """Play the table `plan` makes from the measured start pose, as `run_move` plays a
     move's: the same confirmation, safety, signals, zeroing and record. `kind` and the
-    plan's extra top-level keys go into meta.json."""
+    plan's extra keys go into meta.json."""
     options = options or MoveOptions()
     abort = abort or AbortRequest()
     notify = progress or _ignore
     notify(Progress("start"))
     start = measure_start(rig, board, abort)
-    table, target, extra_meta = plan(start)
-    planned = PlannedMove(start=start, table=table, target=target, mode=options.mode)
+    prepared = plan(start)
+    table = prepared.table
+    planned = PlannedMove(start=start, table=table, target=prepared.target, mode=options.mode)
     notify(Progress("planned", ticks=table.trajectory.ticks))
     if options.confirm is not None and not options.confirm(planned):
         raise MoveCancelledError("move declined; nothing moved")
     if abort.is_set():
         raise MoveCancelledError(f"{abort.reason}; nothing moved")
-    extra = {"kind": kind, **extra_meta}
-    return _play(rig, board, clock, planned, options, abort, notify, extra)
+    extra = {"kind": kind, **prepared.meta}
+    return _play(rig, board, clock, planned, options, abort, notify, extra, prepared.must_move)
 
 
 def _ignore(_progress: Progress) -> None:
@@ -172,6 +185,7 @@ def _play(
     abort: AbortRequest,
     notify: ProgressCallback,
     extra: Meta,
+    must_move: list[bool] | None,
 ) -> RunResult:
     table = planned.table
     settle_ticks = round(rig.control.settle_time / rig.control.period)
@@ -203,7 +217,7 @@ def _play(
         clock,
         law,
         samples,
-        SafetyMonitor(rig, law.schedule),
+        SafetyMonitor(rig, law.schedule, must_move),
         loop,
         notify,
         str(run_dir),

@@ -6,10 +6,14 @@ bit-for-bit unchanged for a quarter of a second while both set points move brisk
 sensor that stopped reporting (or both axes jammed at once): the test needs both axes
 because one alone may stick physically under the feedforward (SPEC.md §5), and the set
 points' motion over that same quarter second because a slow move may stick both axes and
-should then finish and say so.
+should then finish and say so. A run that drives one axis at a time (the identification
+experiment) names the ticks itself instead: those where its command has left the shaft no
+way to stay still for that quarter second.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 from prctl.config import RigConfig
 from prctl.errors import SafetyError
@@ -32,14 +36,23 @@ def _brisk(setpoints: list[float], counts_per_unit: float) -> list[bool]:
 
 
 class SafetyMonitor:
-    def __init__(self, rig: RigConfig, schedule: Schedule) -> None:
+    def __init__(
+        self, rig: RigConfig, schedule: Schedule, must_move: Sequence[bool] | None = None
+    ) -> None:
+        """`must_move`: per tick, whether frozen readings there mean a dead sensor (the
+        ticks after it do not); None for a move's rule, both set points moving briskly."""
         self.rig = rig
         self.theta_travel = rig.theta.travel
         self.xoa_travel = rig.xoa.travel
-        lsb = ai_lsb(rig)
-        theta = _brisk(schedule.theta_sp, 1.0 / (abs(rig.theta.sensor_gain) * lsb))
-        xoa = _brisk(schedule.xoa_sp, 1.0 / (abs(rig.xoa.sensor_gain) * lsb))
-        self._brisk = [a and b for a, b in zip(theta, xoa, strict=True)]
+        if must_move is None:
+            lsb = ai_lsb(rig)
+            theta = _brisk(schedule.theta_sp, 1.0 / (abs(rig.theta.sensor_gain) * lsb))
+            xoa = _brisk(schedule.xoa_sp, 1.0 / (abs(rig.xoa.sensor_gain) * lsb))
+            self._brisk = [a and b for a, b in zip(theta, xoa, strict=True)]
+            self._driven = "both set points moved"
+        else:
+            self._brisk = list(must_move) + [False] * (schedule.ticks - len(must_move))
+            self._driven = "an axis was driven well past break-away"
         self._reading = (float("nan"), float("nan"))
         self._frozen = 0
 
@@ -71,6 +84,6 @@ class SafetyMonitor:
         if self._frozen >= FROZEN_TICKS and self._brisk[k]:
             raise SafetyError(
                 f"both potentiometer readings unchanged for {FROZEN_TICKS} ticks at "
-                f"t={t:.2f} s while both set points moved: a sensor stopped reporting, or "
+                f"t={t:.2f} s while {self._driven}: a sensor stopped reporting, or "
                 "both axes are jammed"
             )
