@@ -244,13 +244,15 @@ def test_a_fault_ends_the_experiment_like_a_move(
 
 
 IDENTIFY = (sys.executable, "-m", "prctl", "identify", "--rig", "prototype", "--yes")
+IDENTIFY += ("--virtual-time",)
 
 
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
 def test_a_signal_ends_the_experiment_like_a_move(
     tmp_path: Path, signum: signal.Signals, code: int
 ) -> None:
-    # in real time: the experiment lasts about 40 s, the signal comes once it plays
+    # in virtual time (a loaded machine would miss real-time deadlines first), the
+    # experiment's 40 s still take a second or more of wall time: the signal comes as it plays
     process = subprocess.Popen(
         [
             *IDENTIFY,
@@ -267,8 +269,7 @@ def test_a_signal_ends_the_experiment_like_a_move(
     deadline = time.monotonic() + 60
     while not list((tmp_path / "runs").glob("*/meta.json")):
         assert time.monotonic() < deadline and process.poll() is None, process.communicate()
-        time.sleep(0.05)
-    time.sleep(0.5)
+        time.sleep(0.01)
     process.send_signal(signum)
     _, err = process.communicate(timeout=60)
     assert process.returncode == code, err
