@@ -54,7 +54,7 @@ def identify(
         ),
     ] = None,
 ) -> None:
-    """Measure the motors' J, Tc, Ts and D; exit 0 written, 1 run stopped, 2 bad input."""
+    """Measure the motors' J, Tc, Ts and D: exit 0 written, 1 stopped, 2 bad input, 130 SIGINT."""
     from prctl.errors import ConfigError
     from prctl.records.reader import load_run
 
