@@ -11,6 +11,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -217,7 +218,7 @@ def test_from_an_ordinary_move_only_tc_is_fitted(tmp_path: Path) -> None:
     assert found.theta.motor.Tc < shipped.theta.motor.Tc
 
 
-def _no_file_and_zeroed(tmp: Path) -> dict[str, object]:
+def _no_file_and_zeroed(tmp: Path) -> dict[str, Any]:
     assert not (tmp / "identified.toml").exists()
     (run_dir,) = (tmp / "runs").iterdir()
     m = meta(run_dir)
@@ -243,8 +244,16 @@ def test_a_fault_ends_the_experiment_like_a_move(
     assert m["status"] == status and m["reason"].startswith(reason), m["reason"]
 
 
-IDENTIFY = (sys.executable, "-m", "prctl", "identify", "--rig", "prototype", "--yes")
-IDENTIFY += ("--virtual-time",)
+IDENTIFY = (
+    sys.executable,
+    "-m",
+    "prctl",
+    "identify",
+    "--rig",
+    "prototype",
+    "--yes",
+    "--virtual-time",
+)
 
 
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
