@@ -161,7 +161,7 @@ def _fit_and_write(
     from rich.console import Console
 
     from prctl.identify.figures import fit_figure
-    from prctl.identify.fit import fit_axis
+    from prctl.identify.fit import fit_axes
     from prctl.identify.report import fits_json, replacements, show_fits
     from prctl.identify.rigfile import write_rig
     from prctl.identify.windows import fit_keys, fit_plan
@@ -169,7 +169,7 @@ def _fit_and_write(
     plan = fit_plan(records, axes)
     keys = fit_keys(records)
     typer.echo(f"fitting {', '.join(keys)} of {', '.join(axes)} ...")
-    fits: list[AxisFit] = [fit_axis(config, a, plan[a], keys) for a in axes]
+    fits: list[AxisFit] = fit_axes(config, plan, keys)
     show_fits(fits, Console())
     for record in records:
         figures = record.path / "figures"

@@ -28,8 +28,10 @@ command line's start stays light.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
+from itertools import repeat
 
 import numpy as np
 from numpy.typing import NDArray
@@ -224,6 +226,18 @@ def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequen
         simulations=calls + fine.calls + 1,
         windows=tuple(windows),
     )
+
+
+def fit_axes(
+    rig: RigConfig, plan: Mapping[Axis, Sequence[Window]], keys: Sequence[str]
+) -> list[AxisFit]:
+    """`fit_axis` for each axis of `plan`, in order; two axes are fitted side by side in
+    two processes (the axes are independent, and the machine has two cores)."""
+    axes = list(plan)
+    if len(axes) == 1:
+        return [fit_axis(rig, axes[0], plan[axes[0]], keys)]
+    with ProcessPoolExecutor(max_workers=len(axes)) as pool:
+        return list(pool.map(fit_axis, repeat(rig), axes, [plan[a] for a in axes], repeat(keys)))
 
 
 def _standard_errors(jac: FloatArray, fun: FloatArray, free: int) -> FloatArray:
