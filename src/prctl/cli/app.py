@@ -18,6 +18,7 @@ from prctl.cli.abort import abort
 from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.compare import compare
+from prctl.cli.identify import identify
 from prctl.cli.move import move
 from prctl.cli.plan import plan
 from prctl.cli.plot import plot
@@ -104,6 +105,7 @@ for _name, _command in (
     ("zero", zero),
     ("plot", plot),
     ("compare", compare),
+    ("identify", identify),
     ("serve", serve),
     ("move", move),
     ("status", status),

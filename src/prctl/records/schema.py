@@ -160,6 +160,27 @@ class ReachedMeta(TypedDict):
     xoa: float | None
 
 
+#: what a run record holds: a move to a picture point, or an identification experiment
+Kind = Literal["move", "identify"]
+
+
+class SegmentMeta(TypedDict):
+    """One excited stretch of an identify run: the axis driven, table ticks [start, stop)."""
+
+    axis: Literal["theta", "xoa"]
+    start: int
+    stop: int
+
+
+class IdentifyMeta(TypedDict):
+    """How an identify run's excitation was made, and where each axis was driven."""
+
+    segments: list[SegmentMeta]
+    #: per axis, the factor the hold times were cut by to keep the joint inside its travel
+    hold_scale: dict[str, float]
+    breakaway_dac_v: dict[str, float]
+
+
 class Meta(TypedDict):
     """`meta.json`. Keys marked NotRequired appear once the run has ended (or per mode)."""
 
@@ -189,6 +210,9 @@ class Meta(TypedDict):
     settle: NotRequired[SettleMeta]
     rt: NotRequired[dict[str, Any]]
     problems: NotRequired[list[str]]
+    #: absent in records older than `prctl identify`: a move
+    kind: NotRequired[Kind]
+    identify: NotRequired[IdentifyMeta]
 
 
 #: the meta.json keys the figures and summaries cannot do without (dotted: nested objects)

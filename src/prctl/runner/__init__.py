@@ -6,16 +6,26 @@ writes, in the shape `prctl.records.schema` owns).
 """
 
 from prctl.runner.abort import AbortRequest, abort_on_signals
-from prctl.runner.move import MoveOptions, PlannedMove, RunResult, Target, run_move
+from prctl.runner.move import (
+    MoveOptions,
+    PlannedMove,
+    Prepared,
+    RunResult,
+    Target,
+    run_move,
+    run_table,
+)
 from prctl.runner.progress import Progress
 
 __all__ = [
     "AbortRequest",
     "MoveOptions",
     "PlannedMove",
+    "Prepared",
     "Progress",
     "RunResult",
     "Target",
     "abort_on_signals",
     "run_move",
+    "run_table",
 ]

@@ -44,6 +44,8 @@ from prctl.records.schema import (
     MOVE,
     ErrorMeta,
     FinalMeta,
+    IdentifyMeta,
+    Kind,
     Meta,
     Mode,
     ReachedMeta,
@@ -142,18 +144,64 @@ def run_move(
     outcome is the returned result (an unexpected exception is re-raised after the
     record is saved)."""
     options = options or MoveOptions()
+    move_time = options.move_time
+
+    def plan(start: StartPose) -> Prepared:
+        table = plan_table(rig, start.pose, target.x_m, target.y_m, move_time=move_time)
+        return Prepared(table, target)
+
+    return run_table(rig, board, clock, plan, options, abort=abort, progress=progress)
+
+
+@dataclass(frozen=True)
+class RecordKind:
+    """What meta.json says a run is: its kind and, for an identify run, its excitation."""
+
+    kind: Kind
+    identify: IdentifyMeta | None
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """What a run plays, made once the start pose is known: its table and picture point,
+    for an identify run how its excitation was made and, per table tick, where frozen
+    pots mean a dead sensor (None: a move's rule, see `SafetyMonitor`)."""
+
+    table: CommandTable
+    target: Target
+    identify: IdentifyMeta | None = None
+    must_move: list[bool] | None = None
+
+
+def run_table(
+    rig: RigConfig,
+    board: Board,
+    clock: Clock,
+    plan: Callable[[StartPose], Prepared],
+    options: MoveOptions | None = None,
+    *,
+    kind: Kind = "move",
+    abort: AbortRequest | None = None,
+    progress: ProgressCallback | None = None,
+) -> RunResult:
+    """Play the table `plan` makes from the measured start pose, as `run_move` plays a
+    move's: the same confirmation, safety, signals, zeroing and record. `kind` and the
+    plan's extra keys go into meta.json."""
+    options = options or MoveOptions()
     abort = abort or AbortRequest()
     notify = progress or _ignore
     notify(Progress("start"))
     start = measure_start(rig, board, abort)
-    table = plan_table(rig, start.pose, target.x_m, target.y_m, move_time=options.move_time)
-    planned = PlannedMove(start=start, table=table, target=target, mode=options.mode)
+    prepared = plan(start)
+    table = prepared.table
+    planned = PlannedMove(start=start, table=table, target=prepared.target, mode=options.mode)
     notify(Progress("planned", ticks=table.trajectory.ticks))
     if options.confirm is not None and not options.confirm(planned):
         raise MoveDeclinedError("move declined; nothing moved")
     if abort.is_set():
         raise MoveCancelledError(f"{abort.reason}; nothing moved")
-    return _play(rig, board, clock, planned, options, abort, notify)
+    record = RecordKind(kind, prepared.identify)
+    return _play(rig, board, clock, planned, options, abort, notify, record, prepared.must_move)
 
 
 def _ignore(_progress: Progress) -> None:
@@ -185,12 +233,14 @@ def _play(
     options: MoveOptions,
     abort: AbortRequest,
     notify: ProgressCallback,
+    kind: RecordKind,
+    must_move: list[bool] | None,
 ) -> RunResult:
     table = planned.table
     settle_ticks = round(rig.control.settle_time / rig.control.period)
     law = control_law(rig, table, settle_ticks, options.mode)
     samples = SampleBuffer(law.schedule.ticks)
-    record = _open_record(rig, board, clock, planned, options, samples, settle_ticks)
+    record = _open_record(rig, board, clock, planned, options, samples, settle_ticks, kind)
     run_dir, meta, writer = record.run_dir, record.meta, record.writer
     try:
         loop = FixedRateLoop(clock, rig.control.period, rig.control.max_overruns_in_row)
@@ -200,7 +250,7 @@ def _play(
             clock,
             law,
             samples,
-            SafetyMonitor(rig, law.schedule),
+            SafetyMonitor(rig, law.schedule, must_move),
             loop,
             notify,
             str(run_dir),
@@ -254,6 +304,7 @@ def _open_record(
     options: MoveOptions,
     samples: SampleBuffer,
     settle_ticks: int,
+    kind: RecordKind,
 ) -> _Record:
     """The run directory, the running meta.json and the samples' writer, before tick 0.
 
@@ -278,6 +329,9 @@ def _open_record(
                 mode=options.mode,
                 settle_ticks=settle_ticks,
             )
+            meta["kind"] = kind.kind
+            if kind.identify is not None:
+                meta["identify"] = kind.identify
             running = meta_to_json(meta)
             size = write_json_atomic(run_dir / "meta.json", running)
             final = ReservedJson(run_dir / "meta.json", size + FINAL_HEADROOM)
