@@ -203,6 +203,9 @@ def test_a_client_facing_a_malformed_reply_exits_1_with_one_line(
     fake_service: tuple[Path, list[bytes]], args: tuple[str, ...], reply: bytes, said: str
 ) -> None:
     path, replies = fake_service
+    if args[0] != "status":
+        # move and abort first ask which rig the service serves
+        replies.append(line(IDLE.to_json()))
     replies.append(reply)
     result = prctl(*args, "--socket", path, timeout=30)
     assert result.returncode == 1, result.stderr
@@ -211,7 +214,7 @@ def test_a_client_facing_a_malformed_reply_exits_1_with_one_line(
 
 def test_abort_exits_0_on_an_acknowledgement(fake_service: tuple[Path, list[bytes]]) -> None:
     path, replies = fake_service
-    replies.append(line(Aborting(None).to_json()))
+    replies += [line(IDLE.to_json()), line(Aborting(None).to_json())]
     result = prctl("abort", "--socket", path, timeout=30)
     assert result.returncode == 0, result.stderr
     assert result.stdout == "aborted before its first tick; nothing moved\n"

@@ -114,7 +114,7 @@ MOVE_STATUS = obj(
 #: `prctl status` shows the loop-back channels 0 and 2
 INPUTS = obj({"ai_v": list_of(number, at_least=3), "theta_rad": number, "xoa_m": number})
 STATUS = obj(
-    {"state": text, "rig": text, "rig_source": text, "board": text},
+    {"state": text, "rig": text, "board": text, "rig_source": text},
     {
         "stopping": flag,
         "board_error": nullable(text),
