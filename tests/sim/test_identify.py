@@ -169,7 +169,7 @@ def test_compare_of_a_new_move_against_the_identified_rig(
 #: picture points (in) to plan tables to from home, within the prototype's travel
 SET_POINTS = ((0.1378, 0.1378), (0.2, -0.1), (0.3, 0.3), (-0.2, 0.25), (0.3, -0.2))
 #: per plant, the set points whose table from the true values lands within 2 %: the
-#: others stick at break-away (SPEC.md §5), Prototype A's everywhere (its 4-tick pulse
+#: others stick at break-away (docs/design.md §5), Prototype A's everywhere (its 4-tick pulse
 #: leaves the shafts below break-away at this gearing)
 LANDING = {
     "prototype-tables": [(0.3, 0.3), (-0.2, 0.25), (0.3, -0.2)],
