@@ -3,12 +3,15 @@
 The API's thread that hands a job to the control thread waits on this, as on a
 `concurrent.futures.Future` or one of ophyd's status objects. Settling twice is a bug
 in the controller (two answers for one request, one of them lost), so it raises
-instead of being ignored; whoever may settle late asks `done` first.
+instead of being ignored; whoever may settle late asks `done` first. A requester that
+cannot wait (the loop process's channel thread, which must stay free for aborts) asks
+to be called back instead (`when_done`).
 """
 
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from typing import Generic, TypeVar, cast
 
 T = TypeVar("T")
@@ -26,6 +29,7 @@ class Answer(Generic[T]):
         self._done = threading.Event()
         self._value: T | None = None
         self._error: BaseException | None = None
+        self._callbacks: list[Callable[[Answer[T]], None]] = []
 
     def settle(self, value: T) -> None:
         """Answer with `value`; raises `SettledTwiceError` if already answered."""
@@ -37,6 +41,15 @@ class Answer(Generic[T]):
 
     def done(self) -> bool:
         return self._done.is_set()
+
+    def when_done(self, callback: Callable[[Answer[T]], None]) -> None:
+        """Call `callback(self)` once settled: at once if it is, else on the settling
+        thread (which must therefore be quick)."""
+        with self._lock:
+            if not self._done.is_set():
+                self._callbacks.append(callback)
+                return
+        callback(self)
 
     def result(self, timeout: float | None = None) -> T:
         """The value, or raise the error; `TimeoutError` if unsettled after `timeout` s."""
@@ -53,3 +66,6 @@ class Answer(Generic[T]):
                 raise SettledTwiceError("this answer was settled already")
             self._value, self._error = value, error
             self._done.set()
+            callbacks, self._callbacks = self._callbacks, []
+        for callback in callbacks:
+            callback(self)

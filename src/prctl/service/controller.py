@@ -6,9 +6,12 @@ or zeroing the outputs) and feeds systemd's watchdog while idle and during a mov
 `status` then shows where the rig is, and the D/A loop-back channels prove the
 outputs are at 0 V (a board that stops answering shows there too).
 
-The API's threads never touch the board nor wait on the control thread while it runs
-a tick: they read the latest snapshot, set the move's abort flag, or hand over a job
-and wait for its answer (`prctl.service.jobs`).
+Its callers (in `prctl serve`, the loop process's channel thread: `prctl.service.loop_end`)
+never touch the board nor wait on the control thread while it runs a tick: they set the
+move's abort flag or hand over a job and are told its answer (`prctl.service.jobs`). At
+each change of state and with each progress snapshot of a move the controller hands its
+`Status` to `on_status`, which the service publishes for the API process
+(`prctl.service.snapshot`).
 
 A move is the runner's `run_move`, unchanged: it measures the start pose on the
 board the service keeps open (the rig may have been moved by hand since the last
@@ -23,6 +26,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -71,9 +75,11 @@ class Controller:
         clock: Clock,
         notifier: Notifier,
         settings: MoveSettings,
+        on_status: Callable[[Status], None] | None = None,
     ) -> None:
         self.rig = rig
         self.settings = settings
+        self._on_status = on_status
         self._clock = clock
         self._notifier = notifier
         self._ping = Pinger(notifier, notifier.watchdog_interval)
@@ -98,14 +104,23 @@ class Controller:
 
     def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> Started:
         """Start a move; returns once its first tick ran, or raises the refusal."""
-        job = MoveJob(target, mode, move_time, label)
-        self._submit(job)
-        return job.wait()
+        return self.begin_move(target, mode, move_time, label).wait()
 
     def zero(self) -> Zeroed:
+        return self.begin_zero().wait()
+
+    def begin_move(
+        self, target: Target, mode: Mode, move_time: float | None, label: str
+    ) -> MoveJob:
+        """Hand over a move without waiting: its `answer` settles once its first tick ran."""
+        job = MoveJob(target, mode, move_time, label)
+        self._submit(job)
+        return job
+
+    def begin_zero(self) -> ZeroJob:
         job = ZeroJob()
         self._submit(job)
-        return job.wait()
+        return job
 
     def abort(self, reason: str) -> Aborting:
         with self._wake:
@@ -113,6 +128,7 @@ class Controller:
         if not isinstance(job, MoveJob):
             raise RequestError(ApiErrorCode.IDLE, "no move is running; nothing to abort")
         job.abort.request(reason)
+        self._publish()
         return Aborting(job.run_dir)
 
     def status(self) -> Status:
@@ -149,6 +165,7 @@ class Controller:
             self._wake.notify_all()
         if isinstance(job, MoveJob):
             job.abort.request(reason)
+        self._publish()
         if self._thread.is_alive():
             self._thread.join(timeout)
 
@@ -177,10 +194,16 @@ class Controller:
                 raise RequestError(ApiErrorCode.BUSY, f"{what}; wait for it to end, or abort it")
             self._job = job
             self._wake.notify_all()
+        self._publish()
+
+    def _publish(self) -> None:
+        if self._on_status is not None:
+            self._on_status(self.status())
 
     # -- the control thread -----------------------------------------------------------
 
     def _run(self) -> None:
+        self._publish()
         while True:
             with self._wake:
                 if self._job is None and not self._stopping:
@@ -194,6 +217,7 @@ class Controller:
                 finally:
                     with self._wake:
                         self._job = None
+                    self._publish()
                     job.close()
             elif stopping:
                 return
@@ -207,9 +231,11 @@ class Controller:
             if self._board_error != str(exc):
                 log.error("the board failed while idle: %s", exc)
             self._board_error = str(exc)
+            self._publish()
             return
         self._board_error = None
         self._idle = (time.monotonic(), volts)
+        self._publish()
 
     def _do(self, job: Job) -> None:
         if isinstance(job, MoveJob):
@@ -265,7 +291,12 @@ class Controller:
         previous = job.progress
         job.progress = progress
         if progress.run_dir is not None and job.run_dir is None:
+            job.run_dir = progress.run_dir
+            # published before the answer, so that a client told "started" sees the move
+            self._publish()
             job.started(progress.run_dir)
+        else:
+            self._publish()
         changed = previous is None or previous.stage != progress.stage
         if changed and progress.stage in ("move", "settle"):
             verb = "moving to" if progress.stage == "move" else "settling at"

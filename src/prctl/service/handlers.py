@@ -1,13 +1,20 @@
-"""Requests to replies: the values checked here, the work left to the controller."""
+"""Requests to replies: the values checked here, the work left to the backend.
+
+The backend is the controller itself (in one process, as the tests drive it) or, in
+`prctl serve`, the API process's link to the loop process (`api_process.LoopLink`).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Protocol
 
+from prctl.config import RigConfig
 from prctl.errors import ApiErrorCode, ConfigError
 from prctl.records.listing import recent_runs
+from prctl.records.schema import Mode
 from prctl.runner import Target
-from prctl.service.controller import Controller
+from prctl.service.controller import MoveSettings
 from prctl.service.protocol import (
     AbortRequest,
     MoveRequest,
@@ -25,10 +32,28 @@ from prctl.units import cli_quantity
 MAX_MOVE_TIME_S = 60.0
 
 
+class Backend(Protocol):
+    """What the handlers ask of the board's owner."""
+
+    @property
+    def rig(self) -> RigConfig: ...
+
+    @property
+    def settings(self) -> MoveSettings: ...
+
+    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> Reply: ...
+
+    def zero(self) -> Reply: ...
+
+    def abort(self, reason: str) -> Reply: ...
+
+    def status(self) -> Reply: ...
+
+
 class Handlers:
     """The `ApiServer` handler of a service; runs on the API's connection threads."""
 
-    def __init__(self, controller: Controller) -> None:
+    def __init__(self, controller: Backend) -> None:
         self._controller = controller
 
     def __call__(self, request: Request) -> bytes:

@@ -128,3 +128,13 @@ class Status:
         if self.move is not None:
             reply["move"] = self.move.to_json()
         return reply
+
+
+@dataclass(frozen=True)
+class Forwarded:
+    """A reply the loop process built, passed on by the API process as it came."""
+
+    fields: dict[str, Any]
+
+    def to_json(self) -> dict[str, Any]:
+        return self.fields
