@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import socket
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -41,7 +42,9 @@ def server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
     listener.bind(path)
     listener.listen()
     recorder = Recorder()
-    api = ApiServer(listener, recorder, idle_timeout=1.0, max_connections=4)
+    api = ApiServer(
+        listener, recorder, deadline=1.0, max_connections=4, reserved=2, reserved_deadline=0.5
+    )
     api.start()
     yield path, recorder
     api.stop()
@@ -108,7 +111,7 @@ def test_oversize_request_is_refused_and_hung_up(server: tuple[str, Recorder]) -
     }
 
 
-def test_half_sent_request_is_dropped_after_the_idle_timeout(
+def test_half_sent_request_is_dropped_after_the_deadline(
     server: tuple[str, Recorder],
 ) -> None:
     path, recorder = server
@@ -121,19 +124,85 @@ def test_half_sent_request_is_dropped_after_the_idle_timeout(
     assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
 
 
-def test_connections_beyond_the_limit_are_told_busy(server: tuple[str, Recorder]) -> None:
+def test_trickling_does_not_extend_the_deadline(server: tuple[str, Recorder]) -> None:
+    path, recorder = server
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.settimeout(5)
+        sock.connect(path)
+        started = time.monotonic()
+        hung_up = False
+        for byte in b'{"op":"status"':  # a byte every 0.1 s: 1.4 s in all, deadline 1 s
+            try:
+                sock.sendall(bytes([byte]))
+            except OSError:
+                hung_up = True
+                break
+            time.sleep(0.1)
+        if not hung_up:
+            assert sock.recv(100) == b""
+        assert time.monotonic() - started < 3.0
+    assert recorder.requests == []
+
+
+def test_the_deadline_restarts_with_each_reply(server: tuple[str, Recorder]) -> None:
     path, _ = server
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.settimeout(5)
+        sock.connect(path)
+        for _ in range(3):  # 1.8 s on one connection, each request well within 1 s
+            time.sleep(0.6)
+            sock.sendall(b'{"op":"status"}\n')
+            assert json.loads(sock.recv(100)) == {"ok": True, "op": "status"}
+
+
+def hold(path: str, count: int) -> list[socket.socket]:
     held = []
-    for _ in range(4):
+    for _ in range(count):
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         sock.connect(path)
+        sock.sendall(b'{"op":')  # and never more
         held.append(sock)
+    return held
+
+
+def test_with_every_ordinary_slot_held_status_and_abort_are_still_served(
+    server: tuple[str, Recorder],
+) -> None:
+    path, recorder = server
+    held = hold(path, 4)
     try:
-        (reply,) = exchange(path, b"")
-        assert reply["error"] == "busy"
+        time.sleep(0.2)  # the four are accepted into the ordinary slots
+        assert exchange(path, b'{"op":"abort"}\n') == [{"ok": True, "op": "abort"}]
+        assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
+        (reply,) = exchange(path, b'{"op":"zero"}\n')
+        assert reply["error"] == "busy" and "only status and abort" in str(reply["message"])
+        assert [r.op for r in recorder.requests] == ["abort", "status"]
     finally:
         for sock in held:
             sock.close()
+
+
+def test_with_the_reserved_slots_held_too_the_longest_waiting_is_hung_up(
+    server: tuple[str, Recorder],
+) -> None:
+    path, _ = server
+    held = hold(path, 4)
+    try:
+        time.sleep(0.2)
+        squatters = hold(path, 2)  # the two reserved slots
+        time.sleep(0.1)
+        assert exchange(path, b'{"op":"abort"}\n') == [{"ok": True, "op": "abort"}]
+        squatters[0].settimeout(5)
+        assert squatters[0].recv(100) == b""  # the oldest made room
+    finally:
+        for sock in held + squatters:
+            sock.close()
+
+
+def test_json_nested_60000_deep_is_a_bad_request(server: tuple[str, Recorder]) -> None:
+    path, _ = server
+    (reply,) = exchange(path, b'{"op":"status","x":' + b"[" * 60_000 + b"\n")
+    assert reply == {"ok": False, "error": "bad-request", "message": "nested deeper than 8 levels"}
 
 
 def test_a_handler_exception_is_an_error_reply(tmp_path: Path) -> None:

@@ -1,9 +1,11 @@
 """The service's API: newline-delimited JSON over a Unix stream socket.
 
-One request a line, at most `MAX_REQUEST` bytes, validated with pydantic; one reply a
-line. Every reply has `ok`; a refused request has `error` (a short code a program can
-act on: `prctl.errors.ApiErrorCode`, next to the exit codes) and `message` (one line
-for a person).
+One request a line, at most `MAX_REQUEST` bytes and `MAX_DEPTH` levels of nesting (a
+request is flat; the JSON parser recurses per level, so a deep one is refused by a
+scan before it is parsed), validated with pydantic; one reply a line. Every reply
+has `ok`; a refused request has `error` (a short code a program can act on:
+`prctl.errors.ApiErrorCode`, next to the exit codes) and `message` (one line for a
+person).
 
 The socket of rig RIG is `/run/prctl/RIG.sock` (`prctl@RIG.socket`; `client.rig_socket`).
 """
@@ -11,6 +13,7 @@ The socket of rig RIG is `/run/prctl/RIG.sock` (`prctl@RIG.socket`; `client.rig_
 from __future__ import annotations
 
 import json
+import re
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
@@ -20,6 +23,9 @@ from prctl.records.schema import Mode
 from prctl.units import MAX_LENGTH
 
 MAX_REQUEST = 64 * 1024
+MAX_DEPTH = 8
+_STRING = re.compile(rb'"(?:[^"\\]|\\.)*"')
+_BRACKET = re.compile(rb"[\[\]{}]")
 
 
 class _Request(BaseModel):
@@ -73,6 +79,8 @@ def parse_request(line: bytes) -> Request:
     """One request line (without its newline) to a request, or `RequestError`."""
     if len(line) > MAX_REQUEST:
         raise RequestError(ApiErrorCode.TOO_LARGE, f"request over {MAX_REQUEST} bytes")
+    if too_deep(line):
+        raise RequestError(ApiErrorCode.BAD_REQUEST, f"nested deeper than {MAX_DEPTH} levels")
     try:
         data = json.loads(line)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -83,6 +91,19 @@ def parse_request(line: bytes) -> Request:
         err = exc.errors()[0]
         where = ".".join(str(p) for p in err["loc"]) or "request"
         raise RequestError(ApiErrorCode.BAD_REQUEST, f"{where}: {err['msg']}") from None
+
+
+def too_deep(line: bytes) -> bool:
+    """Whether the brackets outside strings nest deeper than `MAX_DEPTH`."""
+    depth = 0
+    for bracket in _BRACKET.finditer(_STRING.sub(b"", line)):
+        if bracket.group() in (b"[", b"{"):
+            depth += 1
+            if depth > MAX_DEPTH:
+                return True
+        else:
+            depth -= 1
+    return False
 
 
 def ok(**fields: Any) -> bytes:
