@@ -187,6 +187,30 @@ class Service:
             self.notify.close()
         return self.process.returncode
 
+    def api_pid(self, timeout: float = 10.0) -> int:
+        """The API process's pid, as the service logs it once it serves."""
+        prefix = "serving the API from process "
+        found: list[int] = []
+
+        def logged() -> bool:
+            lines = self.output()[1].splitlines()
+            found.extend(
+                int(line.removeprefix(prefix)) for line in lines if line.startswith(prefix)
+            )
+            return bool(found)
+
+        wait_until(logged, timeout, "the API process's pid in the log")
+        return found[0]
+
+    def wait_moving(self, timeout: float = 10.0) -> None:
+        """Until the running move's table plays (its first ticks ran)."""
+
+        def moving() -> bool:
+            move = self.call("status").get("move")
+            return bool(move and move["progress"] and move["progress"]["stage"] == "move")
+
+        wait_until(moving, timeout, "the move to play")
+
     def output(self) -> tuple[str, str]:
         """What the service printed (its log is on stderr)."""
         return (self.directory / "stdout").read_text(), (self.directory / "stderr").read_text()
