@@ -8,6 +8,7 @@ import signal
 import socket
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -35,7 +36,7 @@ def gone(pid: int) -> bool:
     return state in ("Z", "X")
 
 
-def final_meta(run_dir: Path, timeout: float = 20.0) -> dict[str, object]:
+def final_meta(run_dir: Path, timeout: float = 20.0) -> dict[str, Any]:
     """The record once its move has ended, read from disk (the API may not answer)."""
     wait_until(lambda: meta(run_dir)["status"] != "running", timeout, "the record to be final")
     return meta(run_dir)
