@@ -5,8 +5,10 @@ Imports only the standard library and `prctl.errors`, so `prctl status` stays qu
 
 from __future__ import annotations
 
+import errno
 import json
 import socket
+import time
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -16,6 +18,9 @@ from prctl.errors import ServiceRefusedError, ServiceUnavailableError
 SOCKET_DIR = Path("/run/prctl")
 #: a move's reply waits for the start pose (2500 board reads on the MCC board)
 REPLY_TIMEOUT_S = 60.0
+#: how long connecting retries while the service's queue of new connections is full
+CONNECT_TIMEOUT_S = 5.0
+CONNECT_RETRY_S = 0.01
 
 
 def rig_socket(rig: str) -> Path:
@@ -33,10 +38,22 @@ class ServiceClient:
         self._sock.settimeout(timeout)
         self._buffer = b""
         try:
-            self._sock.connect(str(path))
+            self._connect(min(timeout, CONNECT_TIMEOUT_S))
         except OSError as exc:
             self._sock.close()
             raise unavailable(path, exc) from None
+
+    def _connect(self, within: float) -> None:
+        """Connect, retrying while the listen queue is full (EAGAIN: others flood it)."""
+        deadline = time.monotonic() + within
+        while True:
+            try:
+                self._sock.connect(str(self.path))
+                return
+            except BlockingIOError as exc:
+                if exc.errno != errno.EAGAIN or time.monotonic() > deadline:
+                    raise
+            time.sleep(CONNECT_RETRY_S)
 
     def call(self, op: str, **fields: Any) -> dict[str, Any]:
         """The reply's fields; a refusal raises `ServiceRefusedError`."""

@@ -15,7 +15,9 @@ from prctl.errors import ConfigError, ServiceError
 log = logging.getLogger("prctl.service")
 
 SOCKET_MODE = 0o660
-BACKLOG = 16
+#: connections the kernel queues before the API accepts them: a burst of clients
+#: (50 polling `status`) must not find the queue full (connect fails with EAGAIN)
+BACKLOG = 128
 
 
 @contextlib.contextmanager
