@@ -260,3 +260,9 @@ def test_parse_request_accepts_only_valid_shapes(op: str, fields: dict[str, obje
         if isinstance(request, MoveRequest):
             assert isinstance(fields["x"], str)
             assert isinstance(fields["y"], str)
+
+
+def test_brackets_inside_strings_are_not_nesting() -> None:
+    request = parse_request(b'{"op":"move","x":"[[[[[[[[[[","y":"\\"{{{{{{{{{{"}')
+    assert isinstance(request, MoveRequest)
+    assert (request.x, request.y) == ("[[[[[[[[[[", '"{{{{{{{{{{')
