@@ -1,7 +1,8 @@
 """`prctl serve`: the service that owns a rig's board and takes moves over a socket.
 
 Run by systemd as `prctl@RIG.service` (see systemd/README.md), or by hand; stop it
-with SIGTERM or Ctrl-C (a running move is aborted, its record kept, outputs zeroed).
+with SIGTERM or Ctrl-C, or SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGPIPE (a
+running move is aborted, its record kept, outputs zeroed; exit 0).
 """
 
 from __future__ import annotations
