@@ -54,9 +54,12 @@ class MoveClient:
             move = self.service.call("status").get("move")
             if move and move["run_dir"] and (move["progress"] or {}).get("stage") == "move":
                 found.append(move["run_dir"])
+            # a client that ended without a move fails the test now, with its words
+            assert found or self.process.poll() is None, self.process.communicate()
             return bool(found)
 
-        wait_until(moving, 20, "the client's move to start")
+        # a client's start (an interpreter, its imports) takes seconds on a loaded machine
+        wait_until(moving, 60, "the client's move to start")
         return found[0]
 
     def finish(self) -> tuple[int, str, str]:

@@ -91,11 +91,17 @@ class Controller:
         self._idle: tuple[float, Inputs] | None = None
         self._board_error: str | None = None
         self._stopping = False
+        self._helpers: tuple[int, ...] = ()
         self._thread = threading.Thread(target=self._run, name="prctl-control", daemon=True)
 
     # -- the API's side: quick, never blocks the control thread -----------------------
 
-    def start(self) -> None:
+    def start(self, helpers: tuple[int, ...] = ()) -> None:
+        """Start the control thread. `helpers`: native ids of the other threads of the
+        process, raised to SCHED_FIFO just below the loop during each move with
+        `rt_priority`: one that holds the interpreter's lock when a busier process
+        preempts it would otherwise keep the loop waiting for the lock."""
+        self._helpers = helpers
         self._thread.start()
 
     @property
@@ -258,6 +264,7 @@ class Controller:
             rt_priority=self.settings.rt_priority,
             runs_dir=self.settings.runs_dir,
             board_url=self.settings.board_url,
+            helper_threads=self._helpers,
         )
         try:
             result = run_move(

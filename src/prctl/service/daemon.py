@@ -25,6 +25,7 @@ import logging
 import os
 import signal
 import socket
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -116,8 +117,8 @@ def _serve_loop(
     try:
         board.zero()
         with api_listener(*listen) as listener:
-            controller.start()
             end.start()
+            controller.start(helpers=(threading.get_native_id(), end.native_id))
             reason = "the service is stopping"
             try:
                 end.ready(listener)

@@ -35,6 +35,12 @@ class LoopEnd:
         self._thread.start()
 
     @property
+    def native_id(self) -> int:
+        """The channel thread's id (once started), for its real-time priority."""
+        assert self._thread.native_id is not None
+        return self._thread.native_id
+
+    @property
     def alive(self) -> bool:
         """False once the API process is gone (or the channel was closed)."""
         return self._thread.is_alive()
