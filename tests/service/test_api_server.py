@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import socket
 import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -35,20 +37,34 @@ class Recorder:
         return ok(op=request.op)
 
 
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+@contextlib.contextmanager
+def serving(tmp_path: Path, **caps: Any) -> Iterator[tuple[str, Recorder]]:
     path = str(tmp_path / "api.sock")
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(path)
     listener.listen()
     recorder = Recorder()
-    api = ApiServer(
-        listener, recorder, deadline=1.0, max_connections=4, reserved=2, reserved_deadline=0.5
-    )
+    api = ApiServer(listener, recorder, **caps)
     api.start()
     yield path, recorder
     api.stop()
     listener.close()
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+    """Small caps, for the tests of the caps."""
+    with serving(
+        tmp_path, deadline=1.0, max_connections=4, reserved=2, reserved_deadline=0.5
+    ) as served:
+        yield served
+
+
+@pytest.fixture
+def roomy_server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+    """The service's caps: a slow machine's lingering connection threads find room."""
+    with serving(tmp_path) as served:
+        yield served
 
 
 def exchange(path: str, data: bytes, *, replies: int = 1) -> list[dict[str, object]]:
@@ -229,8 +245,8 @@ def test_a_handler_exception_is_an_error_reply(tmp_path: Path) -> None:
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
 @given(st.binary(max_size=2000))
-def test_garbage_never_kills_the_server(server: tuple[str, Recorder], garbage: bytes) -> None:
-    path, _ = server
+def test_garbage_never_kills_the_server(roomy_server: tuple[str, Recorder], garbage: bytes) -> None:
+    path, _ = roomy_server
     for reply in exchange(path, garbage + b"\n", replies=garbage.count(b"\n") + 1):
         assert set(reply) >= {"ok"}
     assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
