@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import socket
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -34,18 +37,34 @@ class Recorder:
         return ok(op=request.op)
 
 
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+@contextlib.contextmanager
+def serving(tmp_path: Path, **caps: Any) -> Iterator[tuple[str, Recorder]]:
     path = str(tmp_path / "api.sock")
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(path)
     listener.listen()
     recorder = Recorder()
-    api = ApiServer(listener, recorder, idle_timeout=1.0, max_connections=4)
+    api = ApiServer(listener, recorder, **caps)
     api.start()
     yield path, recorder
     api.stop()
     listener.close()
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+    """Small caps, for the tests of the caps."""
+    with serving(
+        tmp_path, deadline=1.0, max_connections=4, reserved=2, reserved_deadline=0.5
+    ) as served:
+        yield served
+
+
+@pytest.fixture
+def roomy_server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+    """The service's caps: a slow machine's lingering connection threads find room."""
+    with serving(tmp_path) as served:
+        yield served
 
 
 def exchange(path: str, data: bytes, *, replies: int = 1) -> list[dict[str, object]]:
@@ -108,7 +127,7 @@ def test_oversize_request_is_refused_and_hung_up(server: tuple[str, Recorder]) -
     }
 
 
-def test_half_sent_request_is_dropped_after_the_idle_timeout(
+def test_half_sent_request_is_dropped_after_the_deadline(
     server: tuple[str, Recorder],
 ) -> None:
     path, recorder = server
@@ -121,19 +140,85 @@ def test_half_sent_request_is_dropped_after_the_idle_timeout(
     assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
 
 
-def test_connections_beyond_the_limit_are_told_busy(server: tuple[str, Recorder]) -> None:
+def test_trickling_does_not_extend_the_deadline(server: tuple[str, Recorder]) -> None:
+    path, recorder = server
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.settimeout(5)
+        sock.connect(path)
+        started = time.monotonic()
+        hung_up = False
+        for byte in b'{"op":"status"':  # a byte every 0.1 s: 1.4 s in all, deadline 1 s
+            try:
+                sock.sendall(bytes([byte]))
+            except OSError:
+                hung_up = True
+                break
+            time.sleep(0.1)
+        if not hung_up:
+            assert sock.recv(100) == b""
+        assert time.monotonic() - started < 3.0
+    assert recorder.requests == []
+
+
+def test_the_deadline_restarts_with_each_reply(server: tuple[str, Recorder]) -> None:
     path, _ = server
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.settimeout(5)
+        sock.connect(path)
+        for _ in range(3):  # 1.8 s on one connection, each request well within 1 s
+            time.sleep(0.6)
+            sock.sendall(b'{"op":"status"}\n')
+            assert json.loads(sock.recv(100)) == {"ok": True, "op": "status"}
+
+
+def hold(path: str, count: int) -> list[socket.socket]:
     held = []
-    for _ in range(4):
+    for _ in range(count):
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         sock.connect(path)
+        sock.sendall(b'{"op":')  # and never more
         held.append(sock)
+    return held
+
+
+def test_with_every_ordinary_slot_held_status_and_abort_are_still_served(
+    server: tuple[str, Recorder],
+) -> None:
+    path, recorder = server
+    held = hold(path, 4)
     try:
-        (reply,) = exchange(path, b"")
-        assert reply["error"] == "busy"
+        time.sleep(0.2)  # the four are accepted into the ordinary slots
+        assert exchange(path, b'{"op":"abort"}\n') == [{"ok": True, "op": "abort"}]
+        assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
+        (reply,) = exchange(path, b'{"op":"zero"}\n')
+        assert reply["error"] == "busy" and "only status and abort" in str(reply["message"])
+        assert [r.op for r in recorder.requests] == ["abort", "status"]
     finally:
         for sock in held:
             sock.close()
+
+
+def test_with_the_reserved_slots_held_too_the_longest_waiting_is_hung_up(
+    server: tuple[str, Recorder],
+) -> None:
+    path, _ = server
+    held = hold(path, 4)
+    try:
+        time.sleep(0.2)
+        squatters = hold(path, 2)  # the two reserved slots
+        time.sleep(0.1)
+        assert exchange(path, b'{"op":"abort"}\n') == [{"ok": True, "op": "abort"}]
+        squatters[0].settimeout(5)
+        assert squatters[0].recv(100) == b""  # the oldest made room
+    finally:
+        for sock in held + squatters:
+            sock.close()
+
+
+def test_json_nested_60000_deep_is_a_bad_request(server: tuple[str, Recorder]) -> None:
+    path, _ = server
+    (reply,) = exchange(path, b'{"op":"status","x":' + b"[" * 60_000 + b"\n")
+    assert reply == {"ok": False, "error": "bad-request", "message": "nested deeper than 8 levels"}
 
 
 def test_a_handler_exception_is_an_error_reply(tmp_path: Path) -> None:
@@ -160,8 +245,8 @@ def test_a_handler_exception_is_an_error_reply(tmp_path: Path) -> None:
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
 @given(st.binary(max_size=2000))
-def test_garbage_never_kills_the_server(server: tuple[str, Recorder], garbage: bytes) -> None:
-    path, _ = server
+def test_garbage_never_kills_the_server(roomy_server: tuple[str, Recorder], garbage: bytes) -> None:
+    path, _ = roomy_server
     for reply in exchange(path, garbage + b"\n", replies=garbage.count(b"\n") + 1):
         assert set(reply) >= {"ok"}
     assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
@@ -191,3 +276,9 @@ def test_parse_request_accepts_only_valid_shapes(op: str, fields: dict[str, obje
         if isinstance(request, MoveRequest):
             assert isinstance(fields["x"], str)
             assert isinstance(fields["y"], str)
+
+
+def test_brackets_inside_strings_are_not_nesting() -> None:
+    request = parse_request(b'{"op":"move","x":"[[[[[[[[[[","y":"\\"{{{{{{{{{{"}')
+    assert isinstance(request, MoveRequest)
+    assert (request.x, request.y) == ("[[[[[[[[[[", '"{{{{{{{{{{')

@@ -6,8 +6,10 @@ status` stays quick.
 
 from __future__ import annotations
 
+import errno
 import json
 import socket
+import time
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -18,6 +20,9 @@ from prctl.service.shapes import MAX_REPLY, parse_reply
 SOCKET_DIR = Path("/run/prctl")
 #: a move's reply waits for the start pose (2500 board reads on the MCC board)
 REPLY_TIMEOUT_S = 60.0
+#: how long connecting retries while the service's queue of new connections is full
+CONNECT_TIMEOUT_S = 5.0
+CONNECT_RETRY_S = 0.01
 
 
 def rig_instance(rig: str) -> str:
@@ -48,10 +53,22 @@ class ServiceClient:
         self._sock.settimeout(timeout)
         self._buffer = b""
         try:
-            self._sock.connect(str(path))
+            self._connect(min(timeout, CONNECT_TIMEOUT_S))
         except OSError as exc:
             self._sock.close()
             raise unavailable(path, exc, rig=rig, socket_given=socket_given) from None
+
+    def _connect(self, within: float) -> None:
+        """Connect, retrying while the listen queue is full (EAGAIN: others flood it)."""
+        deadline = time.monotonic() + within
+        while True:
+            try:
+                self._sock.connect(str(self.path))
+                return
+            except BlockingIOError as exc:
+                if exc.errno != errno.EAGAIN or time.monotonic() > deadline:
+                    raise
+            time.sleep(CONNECT_RETRY_S)
 
     def call(self, op: str, **fields: Any) -> dict[str, Any]:
         """The reply's fields, their shape checked (`shapes`); a refusal raises
