@@ -77,3 +77,12 @@ def test_an_aborted_run_is_plotted_too(tmp_path: Path) -> None:
     assert "<td>aborted</td>" in html
     assert f"<td>{meta(run_dir)['reason']}</td>" in html
     assert "potentiometer readings unchanged" in html
+
+
+def test_run_plot_shows_lengths_in_the_unit_the_target_was_typed_in(tmp_path: Path) -> None:
+    result, run_dir = run_cli(tmp_path, "--virtual-time", "--plot", x="3.5mm", y="3.5mm")
+    assert result.returncode == 0, result.stderr
+    assert run_dir is not None
+    html = (run_dir / "figures" / "index.html").read_text()
+    assert "<th>target x</th><td>3.500 mm</td>" in html
+    assert " in (" not in html

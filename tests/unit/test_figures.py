@@ -246,9 +246,9 @@ def test_index_embeds_every_png_and_the_summary(record: RunRecord) -> None:
         meta["status"],
         meta["reason"],
         meta["board"],
-        "<td>0.1378 in (3.5 mm)</td>",  # target x and y, in inches by default
+        "<td>0.1378 in (3.500 mm)</td>",  # target x and y, in inches by default
         "<td>0.01 rad (0.573°)</td>",  # start theta
-        "<td>3.346 in (85 mm)</td>",  # start xoa
+        "<td>3.3465 in (85.000 mm)</td>",  # start xoa
         f"{meta['error_pu']['x']:+.2%}",
         f"{meta['error_pu']['y']:+.2%}",
         "<th>period</th><td>10 ms</td>",
@@ -267,7 +267,7 @@ def test_index_embeds_every_png_and_the_summary(record: RunRecord) -> None:
 
 def test_index_lengths_in_the_operators_unit(record: RunRecord, tmp_path: Path) -> None:
     html = write_index(tmp_path, record, [], length_unit="mm").read_text()
-    assert "<th>target x</th><td>3.5 mm (3.5 mm)</td>" in html
+    assert "<th>target x</th><td>3.500 mm</td>" in html
 
 
 def test_index_escapes_the_reason(make_run: MakeRun, tmp_path: Path) -> None:

@@ -132,7 +132,9 @@ def run(
     for line in summary_lines(result.meta):
         typer.echo(line)
     if plot:
-        _plot(result.run_dir)
+        from prctl.units import typed_length_unit
+
+        _plot(result.run_dir, typed_length_unit(point.x))
     typer.echo(str(result.run_dir))
     raise typer.Exit(result.exit_code)
 
@@ -166,13 +168,14 @@ def _close(device: Board) -> str | None:
     return None
 
 
-def _plot(run_dir: Path) -> None:
-    """The figures of the run just made; a failure to draw them leaves its exit code alone."""
+def _plot(run_dir: Path, length_unit: str) -> None:
+    """The figures of the run just made, lengths in the unit the target was typed in; a
+    failure to draw them leaves its exit code alone."""
     from prctl.cli.plot import draw_figures
     from prctl.errors import PrctlError
 
     try:
-        rendered = draw_figures(run_dir)
+        rendered = draw_figures(run_dir, length_unit=length_unit)
     except (PrctlError, OSError) as exc:
         typer.echo(f"warning: figures not drawn: {exc}", err=True)
         return

@@ -15,14 +15,13 @@ from typing import Any, Literal
 
 from prctl.records.reader import RunRecord
 from prctl.records.schema import Meta, optional
-from prctl.units import from_si
+from prctl.units import shown_length
 
 Read = Callable[[Meta], object]
 Show = Callable[[Any], str]
 
 #: the length unit of the report unless the operator names another (bare lengths' unit)
 DEFAULT_LENGTH_UNIT = "in"
-MM_PER_M = 1e3
 MS_PER_S = 1e3
 
 
@@ -58,7 +57,7 @@ def _percent(value: float) -> str:
 
 def _length_in(unit: str) -> Show:
     def show(value: float) -> str:
-        return f"{from_si(value, unit):.4g} {unit} ({value * MM_PER_M:.4g} mm)"
+        return shown_length(value, unit)
 
     return show
 
