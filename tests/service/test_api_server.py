@@ -274,8 +274,9 @@ def test_parse_request_accepts_only_valid_shapes(op: str, fields: dict[str, obje
         assert request.op == op
         assert "junk" not in fields
         if isinstance(request, MoveRequest):
-            assert isinstance(fields["x"], str)
-            assert isinstance(fields["y"], str)
+            # a quantity is a string with its unit or a JSON number in the default unit
+            assert all(isinstance(fields[key], str | int | float) for key in ("x", "y"))
+            assert not any(isinstance(fields[key], bool) for key in ("x", "y"))
 
 
 def test_brackets_inside_strings_are_not_nesting() -> None:

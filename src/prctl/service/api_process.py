@@ -80,6 +80,8 @@ class LoopLink:
             "op": "move",
             "x_m": target.x_m,
             "y_m": target.y_m,
+            "x": target.x_text,
+            "y": target.y_text,
             "mode": mode,
             "move_time_s": move_time,
             "label": label,

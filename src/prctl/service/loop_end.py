@@ -70,7 +70,7 @@ class LoopEnd:
                 return
             answer: Answer[Any]
             if op == "move":
-                target = Target(message["x_m"], message["y_m"])
+                target = Target(message["x_m"], message["y_m"], message["x"], message["y"])
                 job = controller.begin_move(
                     target, message["mode"], message["move_time_s"], message["label"]
                 )
