@@ -90,6 +90,7 @@ BOUNDS: Final[dict[str, Bound]] = {
     "start_samples": Bound(1, 10_000),
     "stiction_ticks": Bound(0, 1_000),
     "max_overruns_in_row": Bound(1, 1_000),
+    "max_gap": Bound(2e-3, 10.0),  # s: the longest a move may go without a tick
 }
 #: a rig name becomes a directory name (the runs dir, the service's socket)
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}")
@@ -301,12 +302,24 @@ class Control(_Strict):
     settle_time: Annotated[float, _quantity("s", "settle_time")]
     derivatives: Literal["backward", "analytic"] = "backward"
     max_overruns_in_row: Annotated[int, _count("max_overruns_in_row")] = 3
+    #: the move aborts when no tick has started for longer than this (written "50 ms")
+    max_gap: Annotated[float, _quantity("s", "max_gap")] = 0.05
 
     @model_validator(mode="after")
     def _whole_ticks(self) -> Control:
         ticks = self.move_time / self.period
         if abs(ticks - round(ticks)) > 1e-6 or round(ticks) < 2:
             raise ValueError("move_time must be a whole number (at least 2) of control periods")
+        return self
+
+    @model_validator(mode="after")
+    def _gap_above_periods(self) -> Control:
+        # A tick up to a period late after one on time is a gap of two periods: normal.
+        if self.max_gap < 2 * self.period:
+            raise ValueError(
+                f"max_gap must be at least two control periods "
+                f"({2 * self.period * 1e3:g} ms); raise it or shorten the period"
+            )
         return self
 
 

@@ -111,6 +111,11 @@ CASES = [
     ('name = "prototype"', 'name = ".hidden"', r"name: '\.hidden' is not a safe name: use 1 to 64"),
     ('name = "prototype"', 'name = ""', r"name: '' is not a safe name"),
     ('name = "prototype"', 'name = "rig-2.b_c"', None),
+    ('max_gap = "50 ms"', 'max_gap = "0.2 s"', None),
+    ('max_gap = "50 ms"', "max_gap = 0.05", r"control\.max_gap: .*unit"),
+    ('max_gap = "50 ms"', 'max_gap = "1 m"', r"control\.max_gap: "),
+    ('max_gap = "50 ms"', 'max_gap = "1 h"', r"control\.max_gap: .*outside the allowed range"),
+    ('max_gap = "50 ms"', 'max_gap = "15 ms"', r"max_gap must be at least two control periods"),
     (
         'description = "Pro',
         'description = "Two\\nlines; Pro',

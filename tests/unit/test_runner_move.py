@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import threading
 import time
 from collections.abc import Callable
@@ -262,6 +263,41 @@ def test_stalls_in_a_row_abort(rig: RigConfig, tmp_path: Path) -> None:
     assert (result.status, result.exit_code) == ("aborted", 1)
     assert "3 overruns in a row" in result.reason
     assert_kept_until(result, board, 103)
+
+
+class StoppedOnce(VirtualClock):
+    """A clock whose sleep past `at` returns `by` late: the process was stopped (SIGSTOP)."""
+
+    def __init__(self, at: float, by: float) -> None:
+        super().__init__()
+        self.at, self.by = at, by
+
+    def sleep_until(self, t: float) -> None:
+        if t >= self.at > 0:
+            t += self.by
+            self.at = 0.0
+        super().sleep_until(t)
+
+
+@pytest.mark.parametrize(("stopped_s", "status"), [(0.025, "completed"), (2.0, "aborted")])
+def test_a_late_wake_up_is_skipped_unless_the_gap_is_too_long(
+    rig: RigConfig, tmp_path: Path, stopped_s: float, status: str
+) -> None:
+    clock = StoppedOnce(at=1.0, by=stopped_s)
+    board = FakeBoard(rig, clock, planned_joints(rig, THESIS, rig.control.period), Faults())
+    options = MoveOptions(runs_dir=tmp_path, board_url="fake://")
+    result = run_move(rig, board, clock, THESIS, options)
+    assert result.status == status
+    meta = read_meta(result.run_dir)
+    assert meta["outputs_zeroed"] is True
+    timing = meta["timing"]
+    # The wake-up that was skipped, or that ended the move, is the worst lateness on record.
+    assert timing["lateness_max_s"] == pytest.approx(stopped_s, rel=0.01)
+    assert timing["max_gap_s"] == rig.control.max_gap
+    if status == "completed":
+        assert (timing["overruns"], timing["skipped_periods"]) == (1, 2)
+    else:
+        assert re.search(r"no tick ran for 20\d\d\.\d ms .*max_gap 50 ms", result.reason)
 
 
 def test_a_runaway_past_the_travel_aborts(rig: RigConfig, tmp_path: Path) -> None:

@@ -87,6 +87,7 @@ def initial_meta(
             "settle_ticks": settle_ticks,
             "clock": type(clock).__name__,
             "max_overruns_in_row": rig.control.max_overruns_in_row,
+            "max_gap_s": rig.control.max_gap,
         },
         "clipped_samples": {"theta": 0, "xoa": 0, "total": 0},
         "outputs_zeroed": False,

@@ -95,6 +95,7 @@ class TimingMeta(TypedDict):
     settle_ticks: int
     clock: str
     max_overruns_in_row: int
+    max_gap_s: NotRequired[float]
     # Filled in when the run ends (`runner.stats.timing_figures` and the loop's counts).
     overruns: NotRequired[int]
     skipped_periods: NotRequired[int]

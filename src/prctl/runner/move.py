@@ -177,7 +177,9 @@ def _play(
     )
     write_json_atomic(run_dir / "meta.json", meta_to_json(meta))
     writer = SampleWriter(run_dir / "samples.csv", samples).start()
-    loop = FixedRateLoop(clock, rig.control.period, rig.control.max_overruns_in_row)
+    loop = FixedRateLoop(
+        clock, rig.control.period, rig.control.max_overruns_in_row, rig.control.max_gap
+    )
     tick = MoveTick(
         rig,
         board,
@@ -271,11 +273,16 @@ def _finish(
         final = {"theta_rad": pose.theta, "xoa_m": pose.xoa, "samples": used}
         error = picture_error(rig, target.x_m, target.y_m, pose).as_meta()
         progress = _reached(rig, start, Pose(float(tr.theta[-1]), float(tr.xoa[-1])), pose)
+    figures = timing_figures(rows)
+    # The wake-up that ended a move (or a skipped one) has no sample row, yet it is the
+    # lateness the reason names.
+    if loop.lateness_max is not None:
+        figures["lateness_max_s"] = max(loop.lateness_max, figures["lateness_max_s"] or 0.0)
     timing = {
         "ticks": samples.count,
         "overruns": loop.overruns,
         "skipped_periods": loop.skipped,
-        **timing_figures(rows),
+        **figures,
     }
     return final_meta(
         meta,

@@ -18,7 +18,7 @@ PROGRESS_EVERY = 10
 
 
 class MoveTick:
-    """The loop's per-tick work; also counts clipped D/A samples and the worst lateness."""
+    """The loop's per-tick work; also counts clipped D/A samples."""
 
     def __init__(
         self,
@@ -45,7 +45,6 @@ class MoveTick:
         self.amp = rig.daq.amp_gain
         self.ao_low, self.ao_high = rig.daq.ao_range
         self.clipped = [0, 0]
-        self.lateness_max = 0.0
 
     def _dac(self, axis: int, u: float) -> float:
         volts = u / self.amp
@@ -68,8 +67,6 @@ class MoveTick:
         row[col.PHASE] = schedule.phase(k)
         row[col.THETA_SP] = theta_sp
         row[col.XOA_SP] = xoa_sp
-        if lateness > self.lateness_max:
-            self.lateness_max = lateness
         t_read = now()
         v0, v1, v2, v3 = self.board.read_inputs()
         t_compute = now()
@@ -113,7 +110,7 @@ class MoveTick:
             xoa_sp_m=float(row[col.XOA_SP]),
             ao0_v=float(row[col.AO0]),
             ao1_v=float(row[col.AO1]),
-            lateness_max_s=self.lateness_max,
+            lateness_max_s=self.loop.lateness_max or 0.0,
             overruns=self.loop.overruns,
             run_dir=self.run_dir,
         )
