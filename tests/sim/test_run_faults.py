@@ -4,6 +4,7 @@ outputs, and the record up to the fault; signals and SIGKILL in real time."""
 from __future__ import annotations
 
 import signal
+import subprocess
 import time
 from datetime import datetime
 from pathlib import Path
@@ -11,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.sim.runs import LiveRun, meta, run_cli, samples
+from tests.sim.runs import PROTOTYPE_MOVE, LiveRun, meta, run_cli, samples
 from tests.unit.cli import one_error_line
 
 FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
@@ -68,7 +69,22 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
 LONG_MOVE = ("--virtual-time", "--move-time", "200")
 
 
-@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
+@pytest.mark.parametrize(
+    ("signum", "code"),
+    [(signal.SIGINT, 130)]
+    + [
+        (signum, 1)
+        for signum in (
+            signal.SIGTERM,
+            signal.SIGHUP,
+            signal.SIGQUIT,
+            signal.SIGUSR1,
+            signal.SIGUSR2,
+            signal.SIGALRM,
+            signal.SIGPIPE,
+        )
+    ],
+)
 def test_a_signal_mid_move_stops_it_with_the_record_kept(
     tmp_path: Path, signum: signal.Signals, code: int
 ) -> None:
@@ -86,6 +102,34 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
     assert 0 < len(s["t_s"]) == m["timing"]["ticks"] < 20_001
     assert s["k"].tolist() == list(range(len(s["k"])))
     assert str(run_dir) in out and f"aborted: {signum.name} received" in out
+
+
+@pytest.mark.parametrize(
+    "shell",
+    [
+        'set -o pipefail; "$@" | head -1',  # the reader goes away mid-move
+        '"$@" >&-',  # stdout closed from the start
+        '"$@" 2>&-',  # stderr closed
+        '"$@" 2>&1 >&- | true',  # stderr a pipe nobody reads, stdout closed
+    ],
+)
+def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
+    tmp_path: Path, shell: str
+) -> None:
+    command = [*PROTOTYPE_MOVE, "--yes", "--runs-dir", str(tmp_path), *LONG_MOVE]
+    result = subprocess.run(
+        ["bash", "-c", shell, "prctl", *command],
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr and "Error" not in result.stderr, result.stderr
+    (run_dir,) = tmp_path.iterdir()
+    m = meta(run_dir)
+    assert m["status"] == "completed" and m["outputs_zeroed"] is True
+    assert m["timing"]["ticks"] == m["timing"]["table_ticks"] + m["timing"]["settle_ticks"]
 
 
 def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:

@@ -129,3 +129,38 @@ def test_run_refuses_one_coordinate_alone(tmp_path: Path, given: str, missing: s
     assert result.returncode == 2
     assert one_error_line(result).startswith(f"error: {missing}: missing while {given} is given")
     assert not tmp_path.exists() or list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("args", "requested"),
+    [((), 40), (("--rt-priority", "12"), 12), (("--no-rt",), None)],
+)
+def test_real_time_is_asked_for_by_default_in_real_time(
+    tmp_path: Path, args: tuple[str, ...], requested: int | None
+) -> None:
+    # A short move in real time: the default asks for SCHED_FIFO 40 and mlockall.
+    result, run_dir = run_cli(tmp_path, "--move-time", "0.2", *args)
+    assert result.returncode == 0, result.stderr
+    assert run_dir is not None
+    rt = meta(run_dir)["rt"]
+    assert rt["requested_priority"] == requested
+    if requested is not None:
+        # What was obtained, or why not, is recorded (root obtains it; others are told how).
+        assert rt["sched_priority"] == requested or rt["sched_error"]
+        refused = bool(rt["sched_error"]) or not rt["mlockall"]
+        assert ("to grant it" in result.stdout) == refused
+    else:
+        assert rt["sched_policy"] == "SCHED_OTHER" and "real-time" not in result.stdout
+
+
+def test_simulated_time_asks_for_real_time_only_when_told(tmp_path: Path) -> None:
+    result, run_dir = run_cli(tmp_path, "--virtual-time")
+    assert result.returncode == 0, result.stderr
+    assert run_dir is not None and meta(run_dir)["rt"]["requested_priority"] is None
+
+
+def test_no_rt_and_a_priority_contradict(tmp_path: Path) -> None:
+    result, _ = run_cli(tmp_path, "--no-rt", "--rt-priority", "40")
+    assert result.returncode == 2
+    assert "--no-rt and --rt-priority contradict" in one_error_line(result)
+    assert list(tmp_path.iterdir()) == []

@@ -56,8 +56,16 @@ def test_summary_says_what_real_time_settings_were_refused() -> None:
     text = "\n".join(summary_lines(meta(rt=rt)))
     assert (
         "real-time: SCHED_OTHER 0 (SCHED_FIFO refused: EPERM: Operation not permitted), "
-        "no mlockall (ENOMEM: Cannot allocate memory)"
+        "no mlockall (ENOMEM: Cannot allocate memory); to grant it, install "
+        "systemd/limits.d/prctl.conf and join group prctl (systemd/README.md), or pass --no-rt"
     ) in text
+
+
+def test_summary_of_real_time_obtained_has_no_hint() -> None:
+    rt = {"requested_priority": 40, "sched_policy": "SCHED_FIFO", "sched_priority": 40}
+    rt |= {"sched_error": None, "mlockall": True, "mlockall_error": None}
+    lines = summary_lines(meta(rt=rt))
+    assert "real-time: SCHED_FIFO 40, mlockall" in lines
 
 
 def test_summary_names_the_reason_a_stuck_axis_and_live_outputs() -> None:

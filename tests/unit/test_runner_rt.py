@@ -10,6 +10,7 @@ import gc
 import os
 import sys
 import threading
+from pathlib import Path
 
 import pytest
 
@@ -97,3 +98,22 @@ def test_no_helper_is_raised_without_a_priority() -> None:
     with realtime(None, [threading.get_native_id()]) as report:
         assert report.helper_threads == 0
         assert os.sched_getscheduler(0) == os.SCHED_OTHER
+
+
+def test_the_shipped_limits_grant_real_time_and_the_lab_setup_installs_them() -> None:
+    root = Path(__file__).parents[2]
+    limits = (root / "systemd" / "limits.d" / "prctl.conf").read_text()
+    granted = {
+        item: value
+        for domain, _kind, item, value in (
+            line.split() for line in limits.splitlines() if line.strip() and line[0] != "#"
+        )
+        if domain == "@prctl"
+    }
+    assert int(granted["rtprio"]) >= rt.DEFAULT_PRIORITY
+    assert granted["memlock"] == "unlimited"
+    for guide in ("systemd/README.md", "hal/README.md"):
+        assert (
+            "install -m 0644 systemd/limits.d/prctl.conf /etc/security/limits.d/"
+            in (root / guide).read_text()
+        )

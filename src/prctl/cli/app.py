@@ -48,8 +48,10 @@ def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) ->
 
 
 def main() -> None:
+    from prctl.cli.streams import guard_standard_streams
     from prctl.errors import EXIT_INTERRUPTED, PrctlError
 
+    guard_standard_streams()
     warnings.showwarning = _one_line_warning
     try:
         app()

@@ -49,12 +49,32 @@ def service_socket(rig: str, given: Path | None) -> Path:
     return given if given is not None else rig_socket(rig)
 
 
-def rt_priority(value: int | None) -> int | None:
-    """`--rt-priority`: a SCHED_FIFO priority the kernel accepts, or None."""
-    from prctl.errors import ConfigError
-    from prctl.runner.rt import check_priority
+RT_PRIORITY_HELP = "SCHED_FIFO priority for the loop (default 40), with mlockall"
+NO_RT_HELP = "run the loop at normal priority, without asking for SCHED_FIFO and mlockall"
 
-    if value is not None and (why := check_priority(value)) is not None:
+
+def rt_priority(
+    value: int | None, no_rt: bool = False, *, virtual_time: bool = False
+) -> int | None:
+    """`--rt-priority`/`--no-rt`: the SCHED_FIFO priority to ask for, or None for none.
+
+    Real time is asked for by default, since a refusal costs nothing (the record and the
+    summary say what was obtained); simulated time has no deadlines, so it asks only
+    when told to.
+    """
+    from prctl.errors import ConfigError
+    from prctl.runner.rt import DEFAULT_PRIORITY, check_priority
+
+    if no_rt:
+        if value is not None:
+            raise ConfigError(
+                "--no-rt and --rt-priority contradict each other; give one of them",
+                key="--no-rt",
+            )
+        return None
+    if value is None:
+        return None if virtual_time else DEFAULT_PRIORITY
+    if (why := check_priority(value)) is not None:
         raise ConfigError(f"{value} is not a valid priority: {why}", key="--rt-priority")
     return value
 

@@ -38,9 +38,9 @@ def run(
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
     rt_priority: Annotated[
-        int | None,
-        typer.Option("--rt-priority", help="SCHED_FIFO priority and mlockall for the loop"),
+        int | None, typer.Option("--rt-priority", help=options.RT_PRIORITY_HELP)
     ] = None,
+    no_rt: Annotated[bool, typer.Option("--no-rt", help=options.NO_RT_HELP)] = False,
     move_time: Annotated[
         str | None,
         typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
@@ -64,7 +64,7 @@ def run(
     duration = None if move_time is None else options.duration(move_time, "--move-time")
     if mode not in MODES:
         raise ConfigError(f"unknown mode {mode!r}; choose {' or '.join(MODES)}", key="--mode")
-    options.rt_priority(rt_priority)
+    priority = options.rt_priority(rt_priority, no_rt, virtual_time=virtual_time)
     url = parse_board_url(board or config.board)
     if virtual_time and url.scheme != "sim":
         raise ConfigError(
@@ -100,7 +100,7 @@ def run(
             move_options = MoveOptions(
                 mode="pid" if mode == "pid" else "feedforward",
                 move_time=duration,
-                rt_priority=rt_priority,
+                rt_priority=priority,
                 runs_dir=runs_dir,
                 board_url=url.text,
                 confirm=confirm,

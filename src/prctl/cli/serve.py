@@ -30,9 +30,9 @@ def serve(
         Path, typer.Option("--runs-dir", help="where run directories are made")
     ] = Path("runs"),
     rt_priority: Annotated[
-        int | None,
-        typer.Option("--rt-priority", help="SCHED_FIFO priority and mlockall for each move"),
+        int | None, typer.Option("--rt-priority", help=options.RT_PRIORITY_HELP)
     ] = None,
+    no_rt: Annotated[bool, typer.Option("--no-rt", help=options.NO_RT_HELP)] = False,
 ) -> None:
     """Serve the rig: moves, status, abort, zero and runs over a Unix socket (SPEC.md §9)."""
     import logging
@@ -44,11 +44,11 @@ def serve(
 
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     config = options.rig(rig)
-    options.rt_priority(rt_priority)
+    priority = options.rt_priority(rt_priority, no_rt)
     url = parse_board_url(board or config.board)
     run_service(
         config,
         url,
         socket_path or rig_socket(rig),
-        MoveSettings(runs_dir=runs_dir, board_url=url.text, rt_priority=rt_priority),
+        MoveSettings(runs_dir=runs_dir, board_url=url.text, rt_priority=priority),
     )

@@ -11,6 +11,11 @@ from typing import Any
 
 from prctl.records.schema import Meta, RunStatus, optional
 
+#: how to obtain real time when the kernel refused it, appended to the summary's line
+GRANT_RT = (
+    "to grant it, install systemd/limits.d/prctl.conf and join group prctl "
+    "(systemd/README.md), or pass --no-rt"
+)
 #: below this fraction of its planned travel an axis is reported as stuck
 STUCK_FRACTION = 0.5
 
@@ -73,7 +78,8 @@ def summary_lines(meta: Meta) -> list[str]:
         if rt.get("sched_error"):
             got += f" (SCHED_FIFO refused: {rt['sched_error']})"
         lock = "mlockall" if rt.get("mlockall") else f"no mlockall ({rt.get('mlockall_error')})"
-        lines.append(f"real-time: {got}, {lock}")
+        refused = rt.get("sched_error") or not rt.get("mlockall")
+        lines.append(f"real-time: {got}, {lock}" + (f"; {GRANT_RT}" if refused else ""))
     zeroed = "yes" if meta["outputs_zeroed"] else "NO: check the amplifier's enable"
     lines.append(f"outputs zeroed: {zeroed}")
     lines.extend(f"problem: {problem}" for problem in optional(lambda: meta["problems"]) or [])

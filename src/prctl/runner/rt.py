@@ -26,6 +26,10 @@ PR_SET_TIMERSLACK = 29
 PR_GET_TIMERSLACK = 30
 MCL_CURRENT = 1
 MCL_FUTURE = 2
+#: the SCHED_FIFO priority `prctl run` and `prctl serve` ask for unless told otherwise:
+#: below the kernel's threaded interrupt handlers (50), so that a USB board's handler
+#: still preempts the loop that waits for its reply
+DEFAULT_PRIORITY = 40
 #: the GIL hand-over interval during the loop (Python's default is 5 ms)
 SWITCH_INTERVAL_S = 0.0002
 
