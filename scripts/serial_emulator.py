@@ -6,12 +6,16 @@ Prints the pty's path, then answers until interrupted:
     prctl run --rig prototype --board serial:///dev/pts/N --yes
 
 The plant follows the real clock, the only time line two processes share (see
-prctl.boards.serial.emulator).
+prctl.boards.serial.emulator). A device answers within microseconds; an emulator that
+waits behind other work for the CPU answers late and applies the host's commands late,
+so it asks for SCHED_FIFO, one step above the loop's default, where it may (it says
+so when refused, and runs on at normal priority).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from types import FrameType
@@ -20,6 +24,20 @@ from prctl.boards.serial.emulator import SerialEmulator
 from prctl.clock import MonotonicClock
 from prctl.config import load_rig
 from prctl.errors import PrctlError
+from prctl.runner.rt import DEFAULT_PRIORITY
+
+PRIORITY = DEFAULT_PRIORITY + 1
+
+
+def _real_time() -> None:
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(PRIORITY))
+    except OSError as exc:
+        print(
+            f"note: SCHED_FIFO {PRIORITY} refused ({exc.strerror}): replies may be late on a "
+            "busy machine; grant it as for prctl run (systemd/limits.d/prctl.conf)",
+            file=sys.stderr,
+        )
 
 
 def _stop(_signum: int, _frame: FrameType | None) -> None:
@@ -45,6 +63,7 @@ def main() -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     signal.signal(signal.SIGTERM, _stop)
+    _real_time()
     print(emulator.path, flush=True)
     try:
         emulator.serve()

@@ -9,7 +9,8 @@ tests' own encoder. Volts are worked out here from PROTOCOL.md's scaling formula
 from __future__ import annotations
 
 import errno
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,8 @@ from tests.protocol.serial_examples import ex, ref_frame
 from tests.protocol.serial_port_double import ScriptedPort, VirtualTime
 
 NAME = "serial:///dev/fake"
+#: the URL of the scripted sessions: a given timeout, so no round-trip probes at open
+GIVEN = NAME + "?timeout=3ms"
 HELLO, EXCHANGE, ZERO, SET_WATCHDOG = 0x01, 0x02, 0x03, 0x04
 
 
@@ -82,10 +85,14 @@ class Rig:
     """A board opened on a scripted port; `then` adds the steps after opening."""
 
     def __init__(
-        self, script: list[tuple[bytes, bytes]], rig: RigConfig = AVR_RIG, url: str = NAME
+        self,
+        script: list[tuple[bytes, bytes]],
+        rig: RigConfig = AVR_RIG,
+        url: str = GIVEN,
+        port: Callable[[list[tuple[bytes, bytes]], VirtualTime], ScriptedPort] = ScriptedPort,
     ) -> None:
         self.time = VirtualTime()
-        self.port = ScriptedPort(script, self.time)
+        self.port = port(script, self.time)
         options = parse_serial_options(parse_board_url(url), rig)
         self.board = connect(Link(self.port, NAME, self.time.now), rig, options)
 
@@ -119,7 +126,7 @@ def test_the_watchdog_option_is_what_set_watchdog_sends() -> None:
         (set_watchdog(1, 120), set_watchdog_reply(1, 120)),
         (zero(2), zero_reply(2)),
     ]
-    Rig(script, url=NAME + "?watchdog=120ms").port.assert_done()
+    Rig(script, url=GIVEN + "&watchdog=120ms").port.assert_done()
 
 
 def test_the_documented_session_write_read_and_the_watchdog_report(opened: Rig) -> None:
@@ -233,7 +240,7 @@ def test_a_silent_device_times_out_within_the_timeout(opened: Rig) -> None:
     with pytest.raises(BoardTimeoutError, match="no reply to EXCHANGE") as raised:
         board.read_inputs()
     assert "0 bytes discarded" in str(raised.value)
-    # 3 ms by default, then the ZERO's round trip (instant here)
+    # the URL's 3 ms, then the ZERO's round trip (instant here)
     assert opened.time.t - before == pytest.approx(0.003)
 
 
@@ -319,6 +326,83 @@ def open_script(script: list[tuple[bytes, bytes]], rig: RigConfig = AVR_RIG) -> 
     """Open on `script`, which must be played out exactly."""
     port = Rig(script, rig).port
     port.assert_done()
+
+
+class SlowPort(ScriptedPort):
+    """A scripted port whose every reply takes `latency_s` of virtual time to arrive."""
+
+    def __init__(
+        self, script: list[tuple[bytes, bytes]], time: VirtualTime, latency_s: float
+    ) -> None:
+        super().__init__(script, time)
+        self.latency_s = latency_s
+
+    def read(self, size: int = 1) -> bytes:
+        if self.in_waiting:
+            self._time.t += self.latency_s
+        return super().read(size)
+
+
+def probed_open() -> list[tuple[bytes, bytes]]:
+    """Opening with the timeout measured: HELLO, five timed HELLOs, SET_WATCHDOG, ZERO."""
+    avr = ex("hello-reply")[5:-2]
+    probes = [(ref_frame(seq, HELLO, b""), ref_frame(seq, HELLO | 0x80, avr)) for seq in range(6)]
+    return [*probes, (set_watchdog(6, 50), set_watchdog_reply(6, 50)), (zero(7), zero_reply(7))]
+
+
+@pytest.mark.parametrize(
+    ("latency_ms", "timeout_ms"),
+    [(0.0, 2.0), (0.3, 2.0), (0.8, 3.2), (2.0, 4.0), (3.9, 4.0)],  # 4x, within [2, 4] ms
+)
+def test_without_timeout_the_reply_timeout_is_set_from_the_measured_round_trip(
+    latency_ms: float, timeout_ms: float
+) -> None:
+    slow = partial(SlowPort, latency_s=latency_ms * 1e-3)
+    opened = Rig(probed_open(), url=NAME, port=slow)
+    opened.port.assert_done()
+    info = opened.board.info
+    assert info.reply_timeout_s == pytest.approx(timeout_ms * 1e-3)
+    assert info.round_trip_s == pytest.approx(latency_ms * 1e-3)
+    assert f"replies within {timeout_ms:.2f} ms" in info.describe()
+    # and it is the timeout a silent device is given
+    add(opened, (exchange(8, AT_REST), b""), (zero(9), zero_reply(9)))
+    before = opened.time.t
+    with pytest.raises(BoardTimeoutError, match=f"within {timeout_ms:.1f} ms"):
+        opened.board.read_inputs()
+    assert opened.time.t - before == pytest.approx(timeout_ms * 1e-3 + latency_ms * 1e-3)
+
+
+class DescheduledPort(ScriptedPort):
+    """The host gets the CPU back 5 ms after each reply began to arrive (3 ms timeout)."""
+
+    def write(self, data: bytes, /) -> int:
+        self.late = True
+        return super().write(data)
+
+    def read(self, size: int = 1) -> bytes:
+        if self.late and self.in_waiting:
+            self.late = False
+            self._time.t += 0.005
+            return super().read(1)
+        return super().read(size)
+
+
+def test_a_reply_the_port_holds_at_the_deadline_is_taken() -> None:
+    opened = Rig(list(OPEN), url=GIVEN, port=DescheduledPort)
+    add(opened, (exchange(3, AT_REST), exchange_reply(3, SOME_AI)))
+    assert opened.board.read_inputs() == pytest.approx(tuple(avr_volts(c) for c in SOME_AI))
+    opened.port.assert_done()
+
+
+def test_a_link_too_slow_for_the_period_is_refused_at_open() -> None:
+    script = probed_open()[:6]
+    with pytest.raises(BoardOpenError, match=r"round trip is 4\.50 ms at best, more than the 4 ms"):
+        Rig(script, url=NAME, port=partial(SlowPort, latency_s=0.0045))
+
+
+def test_a_given_timeout_is_used_as_given(opened: Rig) -> None:
+    info = opened.board.info
+    assert (info.reply_timeout_s, info.round_trip_s) == (0.003, None)
 
 
 def test_hello_is_retried_with_new_numbers_while_the_device_boots() -> None:

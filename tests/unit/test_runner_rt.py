@@ -117,3 +117,26 @@ def test_the_shipped_limits_grant_real_time_and_the_lab_setup_installs_them() ->
             "install -m 0644 systemd/limits.d/prctl.conf /etc/security/limits.d/"
             in (root / guide).read_text()
         )
+
+
+def test_fifo_only_is_the_scheduling_alone_and_is_undone() -> None:
+    before = os.sched_getscheduler(0)
+    with rt.fifo_only(7):
+        inside = os.sched_getscheduler(0)
+        assert gc.isenabled()
+    assert os.sched_getscheduler(0) == before
+    with rt.fifo_only(None):
+        assert os.sched_getscheduler(0) == before
+    with realtime(7) as report:
+        pass
+    # obtained exactly when `realtime` obtains it, which records it
+    assert (inside == os.SCHED_FIFO) == (report.sched_error is None)
+
+
+def test_fifo_only_keeps_quiet_about_a_refusal(monkeypatch: pytest.MonkeyPatch) -> None:
+    def refuse(*_args: object) -> None:
+        raise PermissionError(errno.EPERM, "Operation not permitted")
+
+    monkeypatch.setattr(os, "sched_setscheduler", refuse)
+    with rt.fifo_only(7):
+        assert os.sched_getscheduler(0) != os.SCHED_FIFO

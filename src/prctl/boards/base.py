@@ -32,14 +32,23 @@ class BoardInfo:
     ao_range_v: tuple[float, float]
     ai_bits: int
     ao_bits: int
+    #: for a backend that awaits each reply (the serial bridge): how long it waits, and
+    #: the slowest round trip measured at open (None: the timeout was given)
+    reply_timeout_s: float | None = None
+    round_trip_s: float | None = None
 
     def describe(self) -> str:
-        return (
+        text = (
             f"{self.backend}: {self.product} (serial {self.serial}), "
             f"{self.ai_channels} A/D {self.ai_range_v[0]:+g}..{self.ai_range_v[1]:+g} V "
             f"{self.ai_bits}-bit, {self.ao_channels} D/A "
             f"{self.ao_range_v[0]:+g}..{self.ao_range_v[1]:+g} V {self.ao_bits}-bit"
         )
+        if self.reply_timeout_s is not None:
+            text += f", replies within {self.reply_timeout_s * 1e3:.2f} ms"
+            if self.round_trip_s is not None:
+                text += f" (round trip {self.round_trip_s * 1e3:.2f} ms measured)"
+        return text
 
 
 class Board(Protocol):

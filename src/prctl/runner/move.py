@@ -46,7 +46,7 @@ from prctl.runner.control import control_law
 from prctl.runner.loop import FixedRateLoop
 from prctl.runner.outcome import final_pose, picture_error, reached
 from prctl.runner.progress import Progress, ProgressCallback
-from prctl.runner.rt import RtReport, realtime
+from prctl.runner.rt import RtReport, fifo_only, realtime
 from prctl.runner.safety import SafetyMonitor
 from prctl.runner.sensors import ai_lsb
 from prctl.runner.start import StartPose, measure_start
@@ -116,7 +116,8 @@ def run_move(
     abort = abort or AbortRequest()
     notify = progress or _ignore
     notify(Progress("start"))
-    start = measure_start(rig, board, abort)
+    with fifo_only(options.rt_priority):
+        start = measure_start(rig, board, abort)
     table = plan_table(rig, start.pose, target.x_m, target.y_m, move_time=options.move_time)
     planned = PlannedMove(start=start, table=table, target=target, mode=options.mode)
     notify(Progress("planned", ticks=table.trajectory.ticks))

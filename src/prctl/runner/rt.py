@@ -112,6 +112,17 @@ def realtime(priority: int | None, helpers: Iterable[int] = ()) -> Iterator[RtRe
         yield report
 
 
+@contextmanager
+def fifo_only(priority: int | None) -> Iterator[None]:
+    """SCHED_FIFO alone for the calling thread, for the board traffic before the loop
+    (the start pose's reads: over a serial link on a busy machine, each reply must be
+    read in time too). A refusal is left to `realtime`, which records it."""
+    with ExitStack() as undo:
+        if priority is not None:
+            _fifo(priority, RtReport(), undo)
+        yield
+
+
 def _timer_slack(libc: ctypes.CDLL | None, report: RtReport, undo: ExitStack) -> None:
     if libc is None:
         report.timer_slack_error = "not Linux"

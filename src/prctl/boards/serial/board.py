@@ -16,8 +16,12 @@ applied). Each call makes its own EXCHANGE:
   request reaches the device. The inputs it sampled on the way are not returned.
 
 That is two round trips per tick (0.76 ms each at 1 Mbaud on the wire and in the
-device, plus USB latency), each bounded by the URL's timeout (3 ms by default, so two
-slow ones still leave the tick 4 ms). The alternative, one EXCHANGE per tick with
+device, plus USB latency), each bounded by a reply timeout: the URL's `timeout=`, or
+else one set at open from the link itself (`measured_timeout`: a few HELLOs timed,
+four times the slowest, at least 2 ms, at most 0.4 of the period so that two slow
+replies still leave the tick a fifth of it). A fixed default cannot fit both a USB
+bridge and an emulator's pty on a busy machine; the one used is in the record
+(`board_info.reply_timeout_s`, `round_trip_s`). The alternative, one EXCHANGE per tick with
 `read_inputs` returning the inputs of the previous write, would hand the loop readings
 most of a period old and loop-back values two ticks behind its record.
 
@@ -42,7 +46,7 @@ from typing import TYPE_CHECKING
 from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs, zero_with_retries
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.serial.fit import check_fit
-from prctl.boards.serial.link import STALL_S, Link, Port
+from prctl.boards.serial.link import HELLO_ATTEMPT_S, STALL_S, Link, Port
 from prctl.boards.serial.options import FORM, OPTIONS, SerialOptions, parse_serial_options
 from prctl.boards.serial.protocol import (
     ExchangeRequest,
@@ -59,6 +63,15 @@ if TYPE_CHECKING:
     from prctl.config import RigConfig
 
 __all__ = ["FORM", "OPTIONS", "SerialBridgeBoard", "connect", "open_board"]
+
+#: HELLOs timed at open, after the one that found the device, to set the reply timeout
+ROUND_TRIP_PROBES = 5
+#: the measured timeout: this many times the slowest probe's round trip ...
+TIMEOUT_PER_ROUND_TRIP = 4
+#: ... at least this (a reply survives a scheduling hiccup however fast the link) ...
+MIN_TIMEOUT_S = 0.002
+#: ... and at most this fraction of the period (two replies per tick, and the rest)
+MAX_TIMEOUT_PERIODS = 0.4
 
 #: ZERO attempts after a fault: a reply to the failed request may still be on its way
 #: and fail the first one by its sequence number.
@@ -95,7 +108,7 @@ def open_port(options: SerialOptions, name: str) -> Port:
             options.device,
             baudrate=options.baud,
             timeout=STALL_S,
-            write_timeout=options.timeout_s,
+            write_timeout=HELLO_ATTEMPT_S if options.timeout_s is None else options.timeout_s,
             exclusive=True,
         )
     except (OSError, ValueError) as exc:
@@ -122,15 +135,17 @@ def connect(link: Link, rig: RigConfig, options: SerialOptions) -> SerialBridgeB
     try:
         hello = link.hello()
         check_fit(hello, rig, link.name)
-        set_to = link.request(
-            link.session.start(SetWatchdogRequest(options.watchdog_ms)), options.timeout_s
-        )
+        round_trip = None
+        timeout = options.timeout_s
+        if timeout is None:
+            timeout, round_trip = measured_timeout(link, rig.control.period)
+        set_to = link.request(link.session.start(SetWatchdogRequest(options.watchdog_ms)), timeout)
         if set_to.timeout_ms != options.watchdog_ms:
             raise BoardError(
                 f"{link.name}: asked for a {options.watchdog_ms} ms watchdog, the device "
                 f"set {set_to.timeout_ms} ms"
             )
-        board = SerialBridgeBoard(link, hello, rig, options)
+        board = SerialBridgeBoard(link, hello, rig, options, timeout, round_trip)
         board.zero()
     except BoardOpenError:
         raise
@@ -139,15 +154,40 @@ def connect(link: Link, rig: RigConfig, options: SerialOptions) -> SerialBridgeB
     return board
 
 
+def measured_timeout(link: Link, period: float) -> tuple[float, float]:
+    """The reply timeout the link's round trip calls for, and that round trip (s).
+
+    A link whose fastest round trip leaves no room for two in a period cannot keep it:
+    refused (`BoardOpenError`), unless a `timeout=` accepts the overruns.
+    """
+    trips = link.round_trips(ROUND_TRIP_PROBES)
+    high = MAX_TIMEOUT_PERIODS * period
+    if min(trips) > high:
+        raise BoardOpenError(
+            f"{link.name}: the link's round trip is {min(trips) * 1e3:.2f} ms at best, more "
+            f"than the {high * 1e3:g} ms a {period * 1e3:g} ms period allows each of a "
+            "tick's two exchanges; use a faster baud rate or a longer control.period, or "
+            "give timeout= to accept late ticks"
+        )
+    slowest = max(trips)
+    return min(high, max(MIN_TIMEOUT_S, TIMEOUT_PER_ROUND_TRIP * slowest)), slowest
+
+
 class SerialBridgeBoard(BoardBase):
     """A serial bridge serving one rig; made by `open_board` (see the module's docstring)."""
 
     def __init__(
-        self, link: Link, hello: HelloReply, rig: RigConfig, options: SerialOptions
+        self,
+        link: Link,
+        hello: HelloReply,
+        rig: RigConfig,
+        options: SerialOptions,
+        timeout_s: float,
+        round_trip_s: float | None,
     ) -> None:
         self._link = link
         self._hello = hello
-        self._timeout = options.timeout_s
+        self._timeout = timeout_s
         self._ai = rig.daq.channels.ai
         self._ao = rig.daq.channels.ao
         self._ao_limits = rig.daq.ao_range
@@ -165,6 +205,8 @@ class SerialBridgeBoard(BoardBase):
             ao_range_v=hello.ao_range_v,
             ai_bits=hello.ai_bits,
             ao_bits=hello.ao_bits,
+            reply_timeout_s=timeout_s,
+            round_trip_s=round_trip_s,
         )
 
     @property

@@ -2,8 +2,9 @@
 
 The codec (`protocol.HostSession`) numbers requests and checks replies; this is
 the thin I/O shell around it: write the frame, read until the reply is complete or the
-deadline passes, and apply the protocol's inter-byte rule (a partial frame followed by
-2 ms of silence is rescanned, which frees a reply hidden behind a false sync). After
+deadline passes (taking, at the deadline, what the port already holds), and apply the
+protocol's inter-byte rule (a partial frame followed by 2 ms of silence is rescanned,
+which frees a reply hidden behind a false sync). After
 any failure the link drops the port's input and the decoder's state, so the next
 request starts clean; a reply that arrives later still fails it by its sequence number.
 Deadlines are on the port's own time (`time.monotonic`), whatever clock the loop runs on.
@@ -95,6 +96,15 @@ class Link:
                         "(hal/serial-bridge/firmware) at the URL's baud rate?"
                     ) from exc
 
+    def round_trips(self, probes: int) -> list[float]:
+        """The seconds each of `probes` HELLOs took to be answered (the device is up)."""
+        times = []
+        for _ in range(probes):
+            start = self.now()
+            self.request(self.session.start(HelloRequest()), HELLO_ATTEMPT_S)
+            times.append(self.now() - start)
+        return times
+
     def resync(self) -> None:
         """Forget whatever was received: the next request starts on a clean stream."""
         try:
@@ -126,6 +136,15 @@ class Link:
         except PORT_ERRORS as exc:
             raise BoardError(f"{self.name}: reading: {exc}; is it still plugged in?") from exc
 
+    def _waiting(self) -> bytes:
+        """What the port has received and not yet handed over, read without waiting."""
+        port = self.port
+        try:
+            size = port.in_waiting
+            return port.read(size) if size else b""
+        except PORT_ERRORS as exc:
+            raise BoardError(f"{self.name}: reading: {exc}; is it still plugged in?") from exc
+
     def _await(self, pending: Pending[R], timeout_s: float) -> R:
         deadline = self.now() + timeout_s
         decoder = self.session.decoder
@@ -134,7 +153,10 @@ class Link:
             data = self._read(min(remaining, STALL_S)) if remaining > 0 else b""
             try:
                 if remaining <= 0:
-                    reply = pending.stall()
+                    # A reply the port already holds counts: the host, not the device, was
+                    # late when a busy machine kept it from reading before the deadline.
+                    waiting = self._waiting()
+                    reply = (pending.feed(waiting) if waiting else None) or pending.stall()
                     if reply is None:
                         raise pending.timed_out(timeout_s - remaining)
                 elif data:

@@ -1,11 +1,12 @@
 """The `serial://` board URL: the device path and the link's options, checked before opening.
 
 The reply timeout bounds each round trip of the per-tick exchanges; the backend makes
-two per tick (see `prctl.boards.serial.board`), so the 3 ms default leaves a 10 ms tick
-4 ms even when both are slow, and a reply later than that is a board fault. A timeout
-over half the period trades that for overruns: a slow reply makes the tick late instead
-of failing the move (for a slow link, or a pty on a loaded machine). The watchdog is
-the device's own: how long it keeps the outputs driven after the host goes quiet.
+two per tick (see `prctl.boards.serial.board`), and a reply later than that is a board
+fault. Without `timeout=` it is set at open from the link's measured round trip
+(`board.measured_timeout`), within what the period allows. A given timeout over half
+the period trades that for overruns: a slow reply makes the tick late instead of
+failing the move (for a slow link, or a pty on a loaded machine). The watchdog is the
+device's own: how long it keeps the outputs driven after the host goes quiet.
 """
 
 from __future__ import annotations
@@ -21,13 +22,13 @@ from prctl.errors import BoardUrlError
 
 FORM = (
     "serial:///dev/ttyACM0[?baud=INT][&timeout=TIME][&watchdog=TIME] (a bare time is in "
-    "seconds, or give a unit: timeout=3ms; defaults baud=1000000, timeout=3ms, watchdog=50ms)"
+    "seconds, or give a unit: timeout=3ms; defaults baud=1000000, timeout measured at open, "
+    "watchdog=50ms)"
 )
 OPTIONS = frozenset({"baud", "timeout", "watchdog"})
 
 DEFAULT_BAUD = 1_000_000
 MAX_BAUD_DIGITS = 8
-DEFAULT_TIMEOUT = "3ms"
 DEFAULT_WATCHDOG = "50ms"
 MAX_TIMEOUT_S = 1.0
 #: A tick may start up to a period late, so two periods can pass between requests.
@@ -38,8 +39,9 @@ WATCHDOG_MIN_PERIODS = 3
 class SerialOptions:
     device: str
     baud: int
-    #: the longest wait for one reply to EXCHANGE, ZERO or SET_WATCHDOG (s)
-    timeout_s: float
+    #: the longest wait for one reply to EXCHANGE, ZERO or SET_WATCHDOG (s); None: measure
+    #: the link's round trip at open and set it from that
+    timeout_s: float | None
     watchdog_ms: int
 
 
@@ -54,8 +56,8 @@ def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
     # the length first: int() of thousands of digits is slow, then refused by Python
     if not (baud_text.isdigit() and len(baud_text) <= MAX_BAUD_DIGITS and int(baud_text) > 0):
         raise _error(url, f"baud must be a whole number of bits per second, got {baud_text!r}")
-    timeout = _seconds(url, "timeout", opts.get("timeout", DEFAULT_TIMEOUT))
-    if not 0 < timeout <= MAX_TIMEOUT_S:
+    timeout = None if "timeout" not in opts else _seconds(url, "timeout", opts["timeout"])
+    if timeout is not None and not 0 < timeout <= MAX_TIMEOUT_S:
         raise _error(url, f"timeout {timeout * 1e3:g} ms must be more than 0 and at most 1 s")
     watchdog = _seconds(url, "watchdog", opts.get("watchdog", DEFAULT_WATCHDOG))
     watchdog_ms = round(watchdog * 1e3)
