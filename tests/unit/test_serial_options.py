@@ -23,8 +23,8 @@ def options(url: str) -> SerialOptions:
 
 def test_defaults() -> None:
     assert options("serial:///dev/ttyACM0") == SerialOptions(
-        device="/dev/ttyACM0", baud=1_000_000, timeout_s=0.003, watchdog_ms=50
-    )
+        device="/dev/ttyACM0", baud=1_000_000, timeout_s=None, watchdog_ms=50
+    )  # no timeout given: it is measured when the board opens
 
 
 def test_values_with_and_without_units() -> None:

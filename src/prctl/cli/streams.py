@@ -76,5 +76,8 @@ def guard_standard_streams() -> None:
             _to_devnull(fd)
     if sys.stdin is None:
         sys.stdin = io.TextIOWrapper(io.FileIO(0, "r", closefd=False))
-    sys.stdout = _text(1, "surrogateescape")
-    sys.stderr = _text(2, "backslashreplace")
+    # Streams someone else has replaced (a test's capture) are theirs to keep.
+    if sys.stdout is None or sys.stdout is sys.__stdout__:
+        sys.stdout = _text(1, "surrogateescape")
+    if sys.stderr is None or sys.stderr is sys.__stderr__:
+        sys.stderr = _text(2, "backslashreplace")
