@@ -95,11 +95,9 @@ def test_prctl_run_over_the_emulator_script_in_real_time(tmp_path: Path) -> None
     sim_result, sim_dir = run_cli(tmp_path / "sim", "--virtual-time")
     assert sim_result.returncode == 0 and sim_dir is not None, sim_result.stderr
     with emulator_process(tmp_path) as path:
-        # SCHED_FIFO where permitted (CI runs as root), so other work on the machine does
-        # not make the loop lose real time; refused, the move runs as before
-        result, run_dir = run_cli(
-            tmp_path / "serial", "--board", f"serial://{path}?{SLACK}", "--rt-priority", "10"
-        )
+        # SCHED_FIFO 40 by default where permitted (CI runs as root), the emulator at 41, so
+        # other work on the machine delays neither; refused, the move runs as before
+        result, run_dir = run_cli(tmp_path / "serial", "--board", f"serial://{path}?{SLACK}")
     assert result.returncode == 0, result.stdout + result.stderr
     assert run_dir is not None
     m = meta(run_dir)

@@ -17,9 +17,10 @@ from numpy.typing import NDArray
 from tests.unit.cli import prctl
 
 INCH = 0.0254
+RUN = (sys.executable, "-m", "prctl", "run")
+THESIS_POINT = ("--x", "0.1378", "--y", "0.1378")
 #: `prctl run` of the thesis's prototype set point, for the tests that start it themselves
-PROTOTYPE_MOVE: tuple[str, ...] = (sys.executable, "-m", "prctl", "run", "--rig", "prototype")
-PROTOTYPE_MOVE += ("--x", "0.1378", "--y", "0.1378")
+PROTOTYPE_MOVE: tuple[str, ...] = (*RUN, "--rig", "prototype", *THESIS_POINT)
 
 
 def run_cli(
@@ -52,11 +53,14 @@ def samples(run_dir: Path) -> dict[str, NDArray[Any]]:
 class LiveRun:
     """`prctl run` in real time as a child process, to signal or kill mid-move."""
 
-    def __init__(self, runs: Path, *args: str) -> None:
+    def __init__(self, runs: Path, *args: str, rig: str = "prototype") -> None:
         self.runs = runs
         self.process = subprocess.Popen(
             [
-                *PROTOTYPE_MOVE,
+                *RUN,
+                "--rig",
+                rig,
+                *THESIS_POINT,
                 "--yes",
                 "--runs-dir",
                 str(runs),

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from prctl.config import shipped_dir
 from tests.sim.runs import PROTOTYPE_MOVE, LiveRun, meta, run_cli, samples
 from tests.unit.cli import one_error_line
 
@@ -133,16 +134,22 @@ def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
 
 
 def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
-    # In real time, so that "a second" is the writer's; SCHED_FIFO where permitted keeps
-    # a loaded test machine from stopping the move first (a tick a period late aborts).
-    run = LiveRun(tmp_path, "--move-time", "10", "--rt-priority", "10")
+    # In real time, so that "a second" is the writer's. What is tested is the record a
+    # kill leaves, not the loop's timing: a rig that tolerates any gap, so that a loaded
+    # test machine never ends the move before the kill does.
+    text = (shipped_dir() / "prototype.toml").read_text()
+    assert 'max_gap = "50 ms"' in text and "max_overruns_in_row = 3\n" in text
+    text = text.replace('max_gap = "50 ms"', 'max_gap = "10 s"')
+    rig = tmp_path / "patient.toml"
+    rig.write_text(text.replace("max_overruns_in_row = 3\n", "max_overruns_in_row = 1000\n"))
+    run = LiveRun(tmp_path / "runs", "--move-time", "10", rig=str(rig))
     run_dir = run.wait_for_loop()
     time.sleep(2.5)
     run.signal(signal.SIGKILL)
     killed = datetime.now().astimezone()
     run.finish()
     m = meta(run_dir)
-    assert m["status"] == "running" and m["outputs_zeroed"] is False
+    assert m["status"] == "running" and m["outputs_zeroed"] is False, m["reason"]
     started = datetime.fromisoformat(m["times"]["started"])
     s = samples(run_dir)
     ran_s = (killed - started).total_seconds()
