@@ -34,8 +34,9 @@ from tests.sim.runs import INCH, meta, run_cli, samples
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "serial_emulator.py"
 TARGET = Target(0.1378 * INCH, 0.1378 * INCH)  # the thesis's set point
 LSB = 10.0 / 4096
-#: replies are not what is measured here: a loaded machine must not fail the move
-SLACK = "timeout=50ms"
+#: replies are not what is measured here: a loaded machine must not fail the move (the
+#: longest timeout the URL takes; in real time the loop's max_gap still bounds a stall)
+SLACK = "timeout=1s"
 
 
 def assert_lands_as_on_sim(serial_error: ErrorMeta, sim_error: ErrorMeta) -> None:
