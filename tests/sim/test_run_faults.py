@@ -4,6 +4,7 @@ outputs, and the record up to the fault; signals and SIGKILL in real time."""
 from __future__ import annotations
 
 import signal
+import subprocess
 import time
 from datetime import datetime
 from pathlib import Path
@@ -11,8 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from prctl.config import shipped_dir
 from prctl.records.listing import outcome_from_record
-from tests.sim.runs import LiveRun, meta, run_cli, samples
+from tests.sim.runs import PROTOTYPE_MOVE, LiveRun, meta, run_cli, samples
 from tests.unit.cli import one_error_line
 
 FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
@@ -70,7 +72,22 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
 LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
 
 
-@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
+@pytest.mark.parametrize(
+    ("signum", "code"),
+    [(signal.SIGINT, 130)]
+    + [
+        (signum, 1)
+        for signum in (
+            signal.SIGTERM,
+            signal.SIGHUP,
+            signal.SIGQUIT,
+            signal.SIGUSR1,
+            signal.SIGUSR2,
+            signal.SIGALRM,
+            signal.SIGPIPE,
+        )
+    ],
+)
 def test_a_signal_mid_move_stops_it_with_the_record_kept(
     tmp_path: Path, signum: signal.Signals, code: int
 ) -> None:
@@ -90,10 +107,44 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
     assert str(run_dir) in out and f"aborted: {signum.name} received" in out
 
 
+@pytest.mark.parametrize(
+    "shell",
+    [
+        'set -o pipefail; "$@" | head -1',  # the reader goes away mid-move
+        '"$@" >&-',  # stdout closed from the start
+        '"$@" 2>&-',  # stderr closed
+        '"$@" 2>&1 >&- | true',  # stderr a pipe nobody reads, stdout closed
+    ],
+)
+def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
+    tmp_path: Path, shell: str
+) -> None:
+    command = [*PROTOTYPE_MOVE, "--yes", "--runs-dir", str(tmp_path), *LONG_MOVE]
+    result = subprocess.run(
+        ["bash", "-c", shell, "prctl", *command],
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr and "Error" not in result.stderr, result.stderr
+    (run_dir,) = tmp_path.iterdir()
+    m = meta(run_dir)
+    assert m["status"] == "completed" and m["outputs_zeroed"] is True
+    assert m["timing"]["ticks"] == m["timing"]["table_ticks"] + m["timing"]["settle_ticks"]
+
+
 def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
-    # In real time, so that "a second" is the writer's; SCHED_FIFO where permitted keeps
-    # a loaded test machine from stopping the move first (a tick a period late aborts).
-    run = LiveRun(tmp_path, "--move-time", "10", "--rt-priority", "10")
+    # In real time, so that "a second" is the writer's. What is tested is the record a
+    # kill leaves, not the loop's timing: a rig that tolerates any gap, so that a loaded
+    # test machine never ends the move before the kill does.
+    text = (shipped_dir() / "prototype.toml").read_text()
+    assert 'max_gap = "50 ms"' in text and "max_overruns_in_row = 3\n" in text
+    text = text.replace('max_gap = "50 ms"', 'max_gap = "10 s"')
+    rig = tmp_path / "patient.toml"
+    rig.write_text(text.replace("max_overruns_in_row = 3\n", "max_overruns_in_row = 1000\n"))
+    run = LiveRun(tmp_path / "runs", "--move-time", "10", rig=str(rig))
     run_dir = run.wait_for_loop()
     time.sleep(2.5)
     assert outcome_from_record(run_dir) is None  # the move runs: no outcome yet
@@ -101,7 +152,7 @@ def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
     killed = datetime.now().astimezone()
     run.finish()
     m = meta(run_dir)
-    assert m["status"] == "running" and m["outputs_zeroed"] is False
+    assert m["status"] == "running" and m["outputs_zeroed"] is False, m["reason"]
     started = datetime.fromisoformat(m["times"]["started"])
     s = samples(run_dir)
     ran_s = (killed - started).total_seconds()

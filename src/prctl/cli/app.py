@@ -121,8 +121,10 @@ def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) ->
 def main() -> None:
     from typer._click.exceptions import NoArgsIsHelpError
 
+    from prctl.cli.streams import guard_standard_streams
     from prctl.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrctlError
 
+    guard_standard_streams()
     warnings.showwarning = _one_line_warning
     try:
         # Not standalone, so that a usage error reaches us rather than typer's usage box.

@@ -37,9 +37,9 @@ def run(
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
     rt_priority: Annotated[
-        int | None,
-        typer.Option("--rt-priority", help="SCHED_FIFO priority and mlockall for the loop"),
+        int | None, typer.Option("--rt-priority", help=options.RT_PRIORITY_HELP)
     ] = None,
+    no_rt: Annotated[bool, typer.Option("--no-rt", help=options.NO_RT_HELP)] = False,
     move_time: Annotated[
         str | None,
         typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
@@ -70,7 +70,7 @@ def run(
     target = Target(point.x_m, point.y_m, point.x, point.y)
     duration = None if move_time is None else options.move_time(move_time)
     chosen_mode = options.mode(mode)
-    options.rt_priority(rt_priority)
+    priority = options.rt_priority(rt_priority, no_rt, virtual_time=virtual_time)
     url = options.board_url(board or config.board, config)
     check_runs_dir(runs_dir, config.name)
     if virtual_time and url.scheme != "sim":
@@ -114,7 +114,7 @@ def run(
             move_options = MoveOptions(
                 mode=chosen_mode,
                 move_time=duration,
-                rt_priority=rt_priority,
+                rt_priority=priority,
                 runs_dir=runs_dir,
                 board_url=url.text,
                 confirm=confirm,

@@ -68,7 +68,7 @@ from prctl.runner.control import ControlLaw, control_law
 from prctl.runner.loop import FixedRateLoop
 from prctl.runner.outcome import error_counts, final_pose, picture_error, picture_point, reached
 from prctl.runner.progress import Progress, ProgressCallback
-from prctl.runner.rt import RtReport, realtime
+from prctl.runner.rt import RtReport, fifo_only, realtime
 from prctl.runner.safety import SafetyMonitor
 from prctl.runner.sensors import ai_lsb
 from prctl.runner.start import StartPose, measure_start
@@ -191,7 +191,8 @@ def run_table(
     abort = abort or AbortRequest()
     notify = progress or _ignore
     notify(Progress("start"))
-    start = measure_start(rig, board, abort)
+    with fifo_only(options.rt_priority):
+        start = measure_start(rig, board, abort)
     prepared = plan(start)
     table = prepared.table
     planned = PlannedMove(start=start, table=table, target=prepared.target, mode=options.mode)
@@ -243,7 +244,9 @@ def _play(
     record = _open_record(rig, board, clock, planned, options, samples, settle_ticks, kind)
     run_dir, meta, writer = record.run_dir, record.meta, record.writer
     try:
-        loop = FixedRateLoop(clock, rig.control.period, rig.control.max_overruns_in_row)
+        loop = FixedRateLoop(
+            clock, rig.control.period, rig.control.max_overruns_in_row, rig.control.max_gap
+        )
         tick = MoveTick(
             rig,
             board,
@@ -427,11 +430,16 @@ def _finish(
         error = picture_error(rig, target.x_m, target.y_m, pose).as_meta()
         counts = error_counts(rig, planned_end, pose)
         progress = _reached(rig, start, planned_end, pose)
+    figures = timing_figures(rows)
+    # The wake-up that ended a move (or a skipped one) has no sample row, yet it is the
+    # lateness the reason names.
+    if loop.lateness_max is not None:
+        figures["lateness_max_s"] = max(loop.lateness_max, figures["lateness_max_s"] or 0.0)
     timing = {
         "ticks": samples.count,
         "overruns": loop.overruns,
         "skipped_periods": loop.skipped,
-        **timing_figures(rows),
+        **figures,
     }
     return final_meta(
         meta,

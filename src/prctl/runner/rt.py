@@ -26,6 +26,10 @@ PR_SET_TIMERSLACK = 29
 PR_GET_TIMERSLACK = 30
 MCL_CURRENT = 1
 MCL_FUTURE = 2
+#: the SCHED_FIFO priority `prctl run` and `prctl serve` ask for unless told otherwise:
+#: below the kernel's threaded interrupt handlers (50), so that a USB board's handler
+#: still preempts the loop that waits for its reply
+DEFAULT_PRIORITY = 40
 #: the GIL hand-over interval during the loop (Python's default is 5 ms)
 SWITCH_INTERVAL_S = 0.0002
 
@@ -106,6 +110,17 @@ def realtime(priority: int | None, helpers: Iterable[int] = ()) -> Iterator[RtRe
         undo.callback(gc.enable)
         report.gc_frozen = True
         yield report
+
+
+@contextmanager
+def fifo_only(priority: int | None) -> Iterator[None]:
+    """SCHED_FIFO alone for the calling thread, for the board traffic before the loop
+    (the start pose's reads: over a serial link on a busy machine, each reply must be
+    read in time too). A refusal is left to `realtime`, which records it."""
+    with ExitStack() as undo:
+        if priority is not None:
+            _fifo(priority, RtReport(), undo)
+        yield
 
 
 def _timer_slack(libc: ctypes.CDLL | None, report: RtReport, undo: ExitStack) -> None:
