@@ -53,14 +53,20 @@ def samples(run_dir: Path) -> dict[str, NDArray[Any]]:
 class LiveRun:
     """`prctl run` in real time as a child process, to signal or kill mid-move."""
 
-    def __init__(self, runs: Path, *args: str, rig: str = "prototype") -> None:
+    def __init__(
+        self,
+        runs: Path,
+        *args: str,
+        rig: str = "prototype",
+        point: tuple[str, ...] = THESIS_POINT,
+    ) -> None:
         self.runs = runs
         self.process = subprocess.Popen(
             [
                 *RUN,
                 "--rig",
                 rig,
-                *THESIS_POINT,
+                *point,
                 "--yes",
                 "--runs-dir",
                 str(runs),

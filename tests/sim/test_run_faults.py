@@ -14,7 +14,7 @@ import pytest
 
 from prctl.config import shipped_dir
 from prctl.records.listing import outcome_from_record
-from tests.sim.runs import PROTOTYPE_MOVE, LiveRun, meta, run_cli, samples
+from tests.sim.runs import RUN, LiveRun, meta, run_cli, samples
 from tests.unit.cli import one_error_line
 
 FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
@@ -70,6 +70,9 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
 #: close to a signal's delivery on a loaded machine), 10 s so that a signal sent once it
 #: runs arrives mid-move; SCHED_FIFO where permitted keeps the load from aborting it first
 LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
+#: a picture point whose 10 s table stays above break-away: the thesis point's, that slow,
+#: leaves both shafts stuck and trips the frozen-pot check at 2.7 s
+LONG_POINT = ("--x", "0.3", "--y", "0.3")
 
 
 @pytest.mark.parametrize(
@@ -91,7 +94,7 @@ LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
 def test_a_signal_mid_move_stops_it_with_the_record_kept(
     tmp_path: Path, signum: signal.Signals, code: int
 ) -> None:
-    run = LiveRun(tmp_path, *LONG_MOVE)
+    run = LiveRun(tmp_path, *LONG_MOVE, point=LONG_POINT)
     run_dir = run.wait_for_loop()
     time.sleep(0.5)
     run.signal(signum)
@@ -119,7 +122,8 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
 def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
     tmp_path: Path, shell: str
 ) -> None:
-    command = [*PROTOTYPE_MOVE, "--yes", "--runs-dir", str(tmp_path), *LONG_MOVE]
+    command = [*RUN, "--rig", "prototype", *LONG_POINT, "--yes", "--runs-dir", str(tmp_path)]
+    command += LONG_MOVE
     result = subprocess.run(
         ["bash", "-c", shell, "prctl", *command],
         stdin=subprocess.DEVNULL,
@@ -144,7 +148,7 @@ def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
     text = text.replace('max_gap = "50 ms"', 'max_gap = "10 s"')
     rig = tmp_path / "patient.toml"
     rig.write_text(text.replace("max_overruns_in_row = 3\n", "max_overruns_in_row = 1000\n"))
-    run = LiveRun(tmp_path / "runs", "--move-time", "10", rig=str(rig))
+    run = LiveRun(tmp_path / "runs", "--move-time", "10", rig=str(rig), point=LONG_POINT)
     run_dir = run.wait_for_loop()
     time.sleep(2.5)
     assert outcome_from_record(run_dir) is None  # the move runs: no outcome yet
