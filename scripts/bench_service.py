@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from prctl.config import shipped_dir
+from prctl.config_files import shipped_dir
 from prctl.records.reader import load_run
 
 BAD_REQUESTS = [

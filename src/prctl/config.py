@@ -1,22 +1,17 @@
 """Rig configs: TOML files whose physical values carry units, validated into SI.
 
-A rig name resolves through an explicit path, `$PRCTL_CONFIG_DIR`, `/etc/prctl`, then
-the configs shipped inside the package. Plant overlays (`configs/plants/`) replace
-motor and geometry values for the simulated plant only.
+Every value is checked against its bound (`config_bounds`) as it is converted, so a config
+that loads is one `run` can use; where the file is and how it is read is `config_files`.
+Plant overlays (`configs/plants/`) replace motor and geometry values for the simulated plant
+only.
 """
 
 from __future__ import annotations
 
 import copy
-import os
-import re
-import tomllib
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass
-from importlib import resources
-from pathlib import Path
-from typing import Annotated, Any, Final, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     AfterValidator,
@@ -28,87 +23,12 @@ from pydantic import (
     model_validator,
 )
 
+from prctl.config_bounds import BOUNDS, MAX_BOARD_URL, MAX_DESCRIPTION, NAME_PATTERN, NAME_RULE
+from prctl.config_files import read_toml, resolve_plant, resolve_rig
 from prctl.errors import ConfigError
 from prctl.units import shown, to_si
 
-ETC_DIR = Path("/etc/prctl")
 KT_KB_TOLERANCE = 0.05
-
-
-@dataclass(frozen=True)
-class Bound:
-    """An allowed closed range, in SI; `signed`: either sign, the range bounds the size."""
-
-    low: float
-    high: float
-    signed: bool = False
-
-    def check(self, value: float, unit: str) -> None:
-        size = abs(value) if self.signed else value
-        if not self.low <= size <= self.high:
-            number = f"{value:.6g}" if isinstance(value, float) else shown(value)
-            number += f" {unit}" if unit else ""
-            raise ValueError(f"{number} is outside the allowed range {self.text(unit)}")
-
-    def text(self, unit: str) -> str:
-        interval = f"[{self.low:g}, {self.high:g}]{f' {unit}' if unit else ''}"
-        return f"{interval} in size, either sign" if self.signed else interval
-
-
-#: The sane bounds of every config value, in SI (the unit each is written in follows it).
-#: Wide enough for any bench rig of this kind, narrow enough that a typo (`1e-300`, `inf`,
-#: a unit off by 10**6) is refused by `check-config` instead of failing at run time. The
-#: time bounds are the loop's: a 1-100 ms period, a move and a settle of at most 60 s
-#: (the sample buffer is sized by them before the move) and at most 10 000 start samples.
-#: the longest move anything accepts (a config, the command line, the service's API)
-MAX_MOVE_TIME_S: Final = 60.0
-BOUNDS: Final[dict[str, Bound]] = {
-    "length": Bound(1e-4, 10.0),  # m: l1, l2
-    "position": Bound(-10.0, 10.0),  # m: x_camera, xoa_home, xoa offset and travel
-    "radius": Bound(1e-5, 1.0),  # m: the pinion's equivalent radius
-    "angle": Bound(-100.0, 100.0),  # rad: theta offset and travel (a 10-turn pot is 63 rad)
-    "mass": Bound(1e-6, 1e3),  # kg
-    "inertia": Bound(1e-12, 1e2),  # kg*m**2
-    "resistance": Bound(1e-3, 1e4),  # ohm
-    "inductance": Bound(1e-7, 10.0),  # H
-    "torque_constant": Bound(1e-6, 1e2),  # N*m/A
-    "back_emf": Bound(1e-6, 1e2),  # V*s/rad
-    "damping": Bound(0.0, 1e2),  # N*m*s/rad
-    "friction": Bound(0.0, 1e3),  # N*m: Tc, Ts
-    "stribeck_velocity": Bound(1e-4, 1e4),  # rad/s
-    "supply": Bound(0.1, 1e3),  # V
-    "peak_current": Bound(1e-4, 1e3),  # A
-    "gear_ratio": Bound(1e-2, 1e5),  # motor turns per joint turn
-    "theta_sensor_gain": Bound(1e-6, 1e2, signed=True),  # rad/V
-    "xoa_sensor_gain": Bound(1e-9, 1.0, signed=True),  # m/V
-    "pid_gain": Bound(0.0, 1e9),  # V per rad or m (per s, times s)
-    "cutoff": Bound(0.1, 1e4),  # Hz: the PID's derivative filter
-    "angle_tolerance": Bound(1e-7, 1.0),  # rad: where the settle counts theta as landed
-    "position_tolerance": Bound(1e-9, 0.1),  # m: the same for xoa
-    "volts": Bound(-100.0, 100.0),  # V: the A/D and D/A ranges
-    "amp_gain": Bound(1e-2, 1e3),  # the amplifier's volts per D/A volt
-    "bits": Bound(8, 24),  # the converters' resolution
-    "channel": Bound(0, 255),
-    "period": Bound(1e-3, 0.1),  # s
-    "move_time": Bound(2e-3, MAX_MOVE_TIME_S),  # s
-    "settle_time": Bound(0.0, 60.0),  # s
-    "start_samples": Bound(1, 10_000),
-    "stiction_ticks": Bound(0, 1_000),
-    "max_overruns_in_row": Bound(1, 1_000),
-    "max_gap": Bound(2e-3, 10.0),  # s: the longest a move may go without a tick
-}
-#: a rig name becomes a directory name (the runs dir, the service's socket)
-NAME_PATTERN = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}")
-NAME_RULE = "1 to 64 of A-Z a-z 0-9 . _ -, not starting with '.'"
-MAX_DESCRIPTION = 500
-MAX_BOARD_URL = 256
-#: tables and arrays nested deeper than this are refused (the shipped configs use 3)
-MAX_NESTING = 8
-#: a config file larger than this is refused unread (the shipped ones are under 5 KiB)
-MAX_CONFIG_BYTES = 64 * 1024
-#: tomllib's dotted keys cost the square of their depth (`[a.a.a…]`, 30 000 deep, takes
-#: seconds): a line is capped before tomllib sees it
-MAX_LINE = 1024
 
 
 class ConfigWarning(UserWarning):
@@ -368,98 +288,6 @@ class RigConfig(_Strict):
     #: where it was loaded from, and the TOML as read, for the run record
     source: str = ""
     raw: dict[str, Any] = Field(default_factory=dict, repr=False)
-
-
-def shipped_dir() -> Path:
-    return Path(str(resources.files("prctl") / "configs"))
-
-
-def _search_dirs() -> list[Path]:
-    dirs = []
-    env = os.environ.get("PRCTL_CONFIG_DIR")
-    if env:
-        dirs.append(Path(env))
-    dirs += [ETC_DIR, shipped_dir()]
-    return dirs
-
-
-def _is_path(name: str) -> bool:
-    return name.endswith(".toml") or os.sep in name or name.startswith(".")
-
-
-def resolve_rig(name: str) -> Path:
-    """The file a rig name or path stands for."""
-    if _is_path(name):
-        path = Path(name)
-        if not path.is_file():
-            raise ConfigError(f"no such rig config file {name!r}")
-        return path
-    for directory in _search_dirs():
-        path = directory / f"{name}.toml"
-        if path.is_file():
-            return path
-    where = ", ".join(str(d) for d in _search_dirs())
-    known = sorted(p.stem for p in shipped_dir().glob("*.toml"))
-    raise ConfigError(
-        f"unknown rig {name!r}: no {name}.toml in {where}; shipped rigs: {', '.join(known)}"
-    )
-
-
-def resolve_plant(name: str) -> Path:
-    """A plant overlay: a path, or the name of a file in the shipped `plants/`."""
-    path = Path(name) if _is_path(name) else shipped_dir() / "plants" / f"{name}.toml"
-    if not path.is_file():
-        known = sorted(p.stem for p in (shipped_dir() / "plants").glob("*.toml"))
-        raise ConfigError(f"no such plant overlay {name!r}; shipped overlays: {', '.join(known)}")
-    return path
-
-
-def read_toml(path: Path) -> dict[str, Any]:
-    """A config file's TOML, refused in one line if too large, malformed or too deep."""
-    try:
-        with path.open("rb") as fh:
-            text = fh.read(MAX_CONFIG_BYTES + 1)
-    except OSError as exc:
-        raise ConfigError(f"cannot read: {exc.strerror}", source=str(path)) from None
-    if len(text) > MAX_CONFIG_BYTES:
-        raise ConfigError(
-            f"larger than {MAX_CONFIG_BYTES // 1024} KiB; a rig config is a few KiB",
-            source=str(path),
-        )
-    longest = max(len(line) for line in text.splitlines() or [b""])
-    if longest > MAX_LINE:
-        raise ConfigError(
-            f"a line of {longest} characters; lines are at most {MAX_LINE}", source=str(path)
-        )
-    too_deep = ConfigError(
-        f"tables or arrays nested deeper than {MAX_NESTING} levels", source=str(path)
-    )
-    try:
-        data = tomllib.loads(text.decode())
-    except UnicodeDecodeError:
-        raise ConfigError("not UTF-8 text", source=str(path)) from None
-    except RecursionError:
-        # tomllib recurses per level: a few hundred levels exhaust the stack
-        raise too_deep from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"not valid TOML: {exc}", source=str(path)) from None
-    if _depth(data) > MAX_NESTING:
-        raise too_deep
-    return data
-
-
-def _depth(data: object) -> int:
-    """How deeply `data`'s tables and arrays nest, walked without recursion."""
-    deepest = 0
-    stack: list[tuple[object, int]] = [(data, 1)]
-    while stack:
-        value, depth = stack.pop()
-        if isinstance(value, dict):
-            value = list(value.values())
-        if isinstance(value, list):
-            deepest = max(deepest, depth)
-            stack.extend((child, depth + 1) for child in value)
-    return deepest
 
 
 def _first_error(exc: ValidationError, source: str) -> ConfigError:

@@ -176,7 +176,7 @@ def test_zero_writes_0v_to_every_output_of_the_device(tmp_path: Path) -> None:
 
 
 def test_zero_with_a_rig_uses_the_rigs_board(tmp_path: Path) -> None:
-    from prctl.config import shipped_dir
+    from prctl.config_files import shipped_dir
 
     rig = tmp_path / "bench.toml"
     text = (shipped_dir() / "prototype.toml").read_text()

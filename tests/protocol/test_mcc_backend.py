@@ -17,7 +17,8 @@ from typing import Any
 
 import pytest
 
-from prctl.config import load_rig, shipped_dir
+from prctl.config import load_rig
+from prctl.config_files import shipped_dir
 from tests.doubles.libuldaq import harness
 
 SERIAL = "01ABCDEF"

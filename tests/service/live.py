@@ -19,7 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from prctl.config import shipped_dir
+from prctl.config_files import shipped_dir
 
 MOVE_TIME = "1 s"
 SETTLE_S = 0.2

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from prctl import units
-from prctl.config import MAX_MOVE_TIME_S
+from prctl.config_bounds import MAX_MOVE_TIME_S
 from prctl.service.handlers import parse_move, target_label
 from prctl.service.protocol import MoveRequest, RequestError, parse_request
 from prctl.units import MAX_LENGTH

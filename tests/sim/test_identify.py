@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from prctl.config import RigConfig, load_rig, shipped_dir, with_plant
+from prctl.config import RigConfig, load_rig, with_plant
+from prctl.config_files import shipped_dir
 from prctl.identify.rigfile import Replacement, replace_keys
 from prctl.plan.moveplan import home_pose, plan_table
 from prctl.plant.playback import simulate_dac

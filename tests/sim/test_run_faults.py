@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.config import shipped_dir
+from prctl.config_files import shipped_dir
 from prctl.records.listing import outcome_from_record
 from tests.sim.runs import PROTOTYPE_MOVE, LiveRun, meta, run_cli, samples
 from tests.unit.cli import one_error_line

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.config import load_rig, shipped_dir
+from prctl.config import load_rig
+from prctl.config_files import shipped_dir
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
 from prctl.records.legacy import METRE_PER_INCH, TABLE_FILES

@@ -57,7 +57,7 @@ def test_plot_shows_lengths_in_the_unit_asked_for(make_run: MakeRun) -> None:
     run = make_run()
     result = CliRunner().invoke(app, ["plot", str(run), "--length-unit", "mm"])
     assert result.exit_code == 0, result.output
-    assert "<td>3.5 mm (3.5 mm)</td>" in (run / "figures" / "index.html").read_text()
+    assert "<td>3.500 mm</td>" in (run / "figures" / "index.html").read_text()
 
 
 @pytest.mark.parametrize("unit", ["s", "furlongz", "2*3 in"])

@@ -8,14 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from prctl.config import (
-    ConfigWarning,
-    load_rig,
-    resolve_rig,
-    shipped_dir,
-    validate_rig,
-    with_plant,
-)
+from prctl.config import ConfigWarning, load_rig, validate_rig, with_plant
+from prctl.config_files import resolve_rig, shipped_dir
 from prctl.errors import ConfigError
 
 OZF_IN = 0.00706155181422604  # N*m, exact from the ounce-force and the inch

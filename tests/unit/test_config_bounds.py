@@ -13,7 +13,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from prctl.config import BOUNDS, MAX_CONFIG_BYTES, MAX_NESTING, load_rig, shipped_dir, validate_rig
+from prctl.config import load_rig, validate_rig
+from prctl.config_bounds import BOUNDS
+from prctl.config_files import MAX_CONFIG_BYTES, MAX_NESTING, shipped_dir
 from prctl.errors import ConfigError
 from tests.unit.cli import one_error_line, prctl
 from tests.unit.test_config import raw

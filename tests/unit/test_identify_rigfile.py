@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from prctl.config import load_rig, shipped_dir
+from prctl.config import load_rig
+from prctl.config_files import shipped_dir
 from prctl.errors import ConfigError
 from prctl.identify.rigfile import Replacement, replace_keys, write_rig
 from tests.unit.cli import prctl

@@ -41,7 +41,8 @@ def compare(
     from rich.console import Console
 
     from prctl.cli.compare_view import joint_note, show_comparison
-    from prctl.config import load_rig, resolve_plant, with_plant
+    from prctl.config import load_rig, with_plant
+    from prctl.config_files import resolve_plant
     from prctl.figures.canvas import save_png
     from prctl.figures.joints import Simulated, joints_figure
     from prctl.records.reader import load_run, record_rig

@@ -39,7 +39,7 @@ def angle(text: str, option: str) -> float:
 
 def move_time(text: str) -> float:
     """`--move-time` in seconds, capped as the service's API caps it."""
-    from prctl.config import MAX_MOVE_TIME_S
+    from prctl.config_bounds import MAX_MOVE_TIME_S
     from prctl.errors import ConfigError
     from prctl.units import cli_quantity
 

@@ -253,7 +253,7 @@ def optional(read: Callable[[], T]) -> T | None:
         return None
 
 
-#: meta.json nests 4 deep, its config snapshot 8 more (`config.MAX_NESTING`): a deeper
+#: meta.json nests 4 deep, its config snapshot 8 more (`config_files.MAX_NESTING`): a deeper
 #: document is not a record, and is refused before anything walks it recursively
 MAX_META_NESTING = 16
 

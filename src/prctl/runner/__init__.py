@@ -6,15 +6,8 @@ writes, in the shape `prctl.records.schema` owns).
 """
 
 from prctl.runner.abort import AbortRequest, abort_on_signals
-from prctl.runner.move import (
-    MoveOptions,
-    PlannedMove,
-    Prepared,
-    RunResult,
-    Target,
-    run_move,
-    run_table,
-)
+from prctl.runner.move import run_move, run_table
+from prctl.runner.move_types import MoveOptions, PlannedMove, Prepared, RunResult, Target
 from prctl.runner.progress import Progress
 
 __all__ = [

@@ -32,7 +32,6 @@ from prctl.errors import (
     RecordError,
     SafetyError,
 )
-from prctl.plan.inverse_model import CommandTable
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
 from prctl.records import buffer as col
@@ -44,14 +43,11 @@ from prctl.records.schema import (
     MOVE,
     ErrorMeta,
     FinalMeta,
-    IdentifyMeta,
     Kind,
     Meta,
-    Mode,
     ReachedMeta,
     RunStatus,
     SettleMeta,
-    TargetMeta,
     meta_to_json,
 )
 from prctl.records.tablefile import save_table
@@ -66,6 +62,14 @@ from prctl.records.writer import (
 from prctl.runner.abort import AbortRequest
 from prctl.runner.control import ControlLaw, control_law
 from prctl.runner.loop import FixedRateLoop
+from prctl.runner.move_types import (
+    MoveOptions,
+    PlannedMove,
+    Prepared,
+    RecordKind,
+    RunResult,
+    Target,
+)
 from prctl.runner.outcome import error_counts, final_pose, picture_error, picture_point, reached
 from prctl.runner.progress import Progress, ProgressCallback
 from prctl.runner.rt import RtReport, fifo_only, realtime
@@ -77,56 +81,6 @@ from prctl.runner.tick import MoveTick
 
 #: attempts at the final 0 V write before the record says the outputs may be live
 ZERO_ATTEMPTS = 3
-
-
-@dataclass(frozen=True)
-class Target:
-    """The picture point to bring under the camera, in the picture's frame (m)."""
-
-    x_m: float
-    y_m: float
-    #: as the operator typed them (`3.5 mm`), so results are shown in their unit
-    x_text: str = ""
-    y_text: str = ""
-
-    def as_meta(self) -> TargetMeta:
-        meta: TargetMeta = {"x_m": self.x_m, "y_m": self.y_m}
-        if self.x_text and self.y_text:
-            meta["x"], meta["y"] = self.x_text, self.y_text
-        return meta
-
-
-@dataclass(frozen=True)
-class PlannedMove:
-    """What the operator confirms: where the rig is, and the table it will play."""
-
-    start: StartPose
-    table: CommandTable
-    target: Target
-    mode: Mode
-
-
-@dataclass(frozen=True)
-class MoveOptions:
-    mode: Mode = "feedforward"
-    move_time: float | None = None
-    rt_priority: int | None = None
-    runs_dir: Path = Path("runs")
-    board_url: str = ""
-    #: asked after planning; False cancels (nothing moved). None: no question.
-    confirm: Callable[[PlannedMove], bool] | None = None
-    #: native ids of the caller's threads that serve the move (e.g. its view): with
-    #: `rt_priority` they run at SCHED_FIFO just below the loop for the move's duration
-    helper_threads: tuple[int, ...] = ()
-
-
-@dataclass(frozen=True)
-class RunResult:
-    status: RunStatus
-    reason: str
-    exit_code: int
-    run_dir: Path
-    meta: Meta = field(repr=False)
 
 
 def run_move(
@@ -151,26 +105,6 @@ def run_move(
         return Prepared(table, target)
 
     return run_table(rig, board, clock, plan, options, abort=abort, progress=progress)
-
-
-@dataclass(frozen=True)
-class RecordKind:
-    """What meta.json says a run is: its kind and, for an identify run, its excitation."""
-
-    kind: Kind
-    identify: IdentifyMeta | None
-
-
-@dataclass(frozen=True)
-class Prepared:
-    """What a run plays, made once the start pose is known: its table and picture point,
-    for an identify run how its excitation was made and, per table tick, where frozen
-    pots mean a dead sensor (None: a move's rule, see `SafetyMonitor`)."""
-
-    table: CommandTable
-    target: Target
-    identify: IdentifyMeta | None = None
-    must_move: list[bool] | None = None
 
 
 def run_table(

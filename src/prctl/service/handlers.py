@@ -9,7 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Protocol
 
-from prctl.config import MAX_MOVE_TIME_S, RigConfig
+from prctl.config import RigConfig
+from prctl.config_bounds import MAX_MOVE_TIME_S
 from prctl.errors import ApiErrorCode, ConfigError
 from prctl.records.listing import recent_runs
 from prctl.records.schema import Mode

@@ -1,0 +1,117 @@
+"""Where a rig's TOML file is, and reading it without trusting it.
+
+A rig name resolves through an explicit path, `$PRCTL_CONFIG_DIR`, `/etc/prctl`, then the
+configs shipped inside the package; a file is read only within size, line and nesting caps,
+since tomllib's cost grows with depth faster than the file.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from prctl.errors import ConfigError
+
+ETC_DIR = Path("/etc/prctl")
+#: tables and arrays nested deeper than this are refused (the shipped configs use 3)
+MAX_NESTING = 8
+#: a config file larger than this is refused unread (the shipped ones are under 5 KiB)
+MAX_CONFIG_BYTES = 64 * 1024
+#: tomllib's dotted keys cost the square of their depth (`[a.a.a…]`, 30 000 deep, takes
+#: seconds): a line is capped before tomllib sees it
+MAX_LINE = 1024
+
+
+def shipped_dir() -> Path:
+    return Path(str(resources.files("prctl") / "configs"))
+
+
+def _search_dirs() -> list[Path]:
+    dirs = []
+    env = os.environ.get("PRCTL_CONFIG_DIR")
+    if env:
+        dirs.append(Path(env))
+    dirs += [ETC_DIR, shipped_dir()]
+    return dirs
+
+
+def _is_path(name: str) -> bool:
+    return name.endswith(".toml") or os.sep in name or name.startswith(".")
+
+
+def resolve_rig(name: str) -> Path:
+    """The file a rig name or path stands for."""
+    if _is_path(name):
+        path = Path(name)
+        if not path.is_file():
+            raise ConfigError(f"no such rig config file {name!r}")
+        return path
+    for directory in _search_dirs():
+        path = directory / f"{name}.toml"
+        if path.is_file():
+            return path
+    where = ", ".join(str(d) for d in _search_dirs())
+    known = sorted(p.stem for p in shipped_dir().glob("*.toml"))
+    raise ConfigError(
+        f"unknown rig {name!r}: no {name}.toml in {where}; shipped rigs: {', '.join(known)}"
+    )
+
+
+def resolve_plant(name: str) -> Path:
+    """A plant overlay: a path, or the name of a file in the shipped `plants/`."""
+    path = Path(name) if _is_path(name) else shipped_dir() / "plants" / f"{name}.toml"
+    if not path.is_file():
+        known = sorted(p.stem for p in (shipped_dir() / "plants").glob("*.toml"))
+        raise ConfigError(f"no such plant overlay {name!r}; shipped overlays: {', '.join(known)}")
+    return path
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """A config file's TOML, refused in one line if too large, malformed or too deep."""
+    try:
+        with path.open("rb") as fh:
+            text = fh.read(MAX_CONFIG_BYTES + 1)
+    except OSError as exc:
+        raise ConfigError(f"cannot read: {exc.strerror}", source=str(path)) from None
+    if len(text) > MAX_CONFIG_BYTES:
+        raise ConfigError(
+            f"larger than {MAX_CONFIG_BYTES // 1024} KiB; a rig config is a few KiB",
+            source=str(path),
+        )
+    longest = max(len(line) for line in text.splitlines() or [b""])
+    if longest > MAX_LINE:
+        raise ConfigError(
+            f"a line of {longest} characters; lines are at most {MAX_LINE}", source=str(path)
+        )
+    too_deep = ConfigError(
+        f"tables or arrays nested deeper than {MAX_NESTING} levels", source=str(path)
+    )
+    try:
+        data = tomllib.loads(text.decode())
+    except UnicodeDecodeError:
+        raise ConfigError("not UTF-8 text", source=str(path)) from None
+    except RecursionError:
+        # tomllib recurses per level: a few hundred levels exhaust the stack
+        raise too_deep from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"not valid TOML: {exc}", source=str(path)) from None
+    if _depth(data) > MAX_NESTING:
+        raise too_deep
+    return data
+
+
+def _depth(data: object) -> int:
+    """How deeply `data`'s tables and arrays nest, walked without recursion."""
+    deepest = 0
+    stack: list[tuple[object, int]] = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, dict):
+            value = list(value.values())
+        if isinstance(value, list):
+            deepest = max(deepest, depth)
+            stack.extend((child, depth + 1) for child in value)
+    return deepest

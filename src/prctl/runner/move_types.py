@@ -1,0 +1,85 @@
+"""The values one run is told and tells: where to go, how, what it plays and what came of it.
+
+Kept apart from `move` so that the command line, the service and `identify` can build and
+read them without the loop's imports.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from prctl.plan.inverse_model import CommandTable
+from prctl.records.schema import IdentifyMeta, Kind, Meta, Mode, RunStatus, TargetMeta
+from prctl.runner.start import StartPose
+
+
+@dataclass(frozen=True)
+class Target:
+    """The picture point to bring under the camera, in the picture's frame (m)."""
+
+    x_m: float
+    y_m: float
+    #: as the operator typed them (`3.5 mm`), so results are shown in their unit
+    x_text: str = ""
+    y_text: str = ""
+
+    def as_meta(self) -> TargetMeta:
+        meta: TargetMeta = {"x_m": self.x_m, "y_m": self.y_m}
+        if self.x_text and self.y_text:
+            meta["x"], meta["y"] = self.x_text, self.y_text
+        return meta
+
+
+@dataclass(frozen=True)
+class PlannedMove:
+    """What the operator confirms: where the rig is, and the table it will play."""
+
+    start: StartPose
+    table: CommandTable
+    target: Target
+    mode: Mode
+
+
+@dataclass(frozen=True)
+class MoveOptions:
+    mode: Mode = "feedforward"
+    move_time: float | None = None
+    rt_priority: int | None = None
+    runs_dir: Path = Path("runs")
+    board_url: str = ""
+    #: asked after planning; False cancels (nothing moved). None: no question.
+    confirm: Callable[[PlannedMove], bool] | None = None
+    #: native ids of the caller's threads that serve the move (e.g. its view): with
+    #: `rt_priority` they run at SCHED_FIFO just below the loop for the move's duration
+    helper_threads: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class RunResult:
+    status: RunStatus
+    reason: str
+    exit_code: int
+    run_dir: Path
+    meta: Meta = field(repr=False)
+
+
+@dataclass(frozen=True)
+class RecordKind:
+    """What meta.json says a run is: its kind and, for an identify run, its excitation."""
+
+    kind: Kind
+    identify: IdentifyMeta | None
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """What a run plays, made once the start pose is known: its table and picture point,
+    for an identify run how its excitation was made and, per table tick, where frozen
+    pots mean a dead sensor (None: a move's rule, see `SafetyMonitor`)."""
+
+    table: CommandTable
+    target: Target
+    identify: IdentifyMeta | None = None
+    must_move: list[bool] | None = None
