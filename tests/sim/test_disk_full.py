@@ -74,3 +74,14 @@ def test_the_service_refuses_a_move_it_cannot_record_as_failed(tmp_path: Path) -
         finally:
             assert service.stop() == 0, service.output()
         assert "Traceback" not in service.output()[1]
+
+
+def test_a_disk_too_small_for_the_records_start_leaves_no_run_directory(tmp_path: Path) -> None:
+    # room for the run directory and some of its start, not for meta.json's reservation
+    with tmpfs(tmp_path / "disk", "180k") as disk:
+        for _ in range(2):
+            result, run_dir = run_cli(disk, "--virtual-time")
+            assert result.returncode == 1, result.stderr
+            assert one_error_line(result).endswith("(No space left on device); nothing moved")
+            assert run_dir is None
+            assert list(disk.iterdir()) == []

@@ -12,6 +12,7 @@ that stores the latest snapshot.
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
 from contextlib import ExitStack
 from dataclasses import dataclass, field
@@ -308,13 +309,15 @@ def _open_record(
 ) -> _Record:
     """The run directory, the running meta.json and the samples' writer, before tick 0.
 
-    A disk that cannot take them is `RecordError` (nothing has moved yet).
+    A disk that cannot take them is `RecordError` (nothing has moved yet), and the partial
+    run directory is removed: a record that never started would read as `running`.
     """
     table = planned.table
     target = planned.target
     try:
         with ExitStack() as opened:
             run_dir = create_run_dir(options.runs_dir, rig.name, datetime.now())
+            opened.callback(shutil.rmtree, run_dir, ignore_errors=True)
             lock = RunDirLock(run_dir)
             opened.callback(lock.release)
             save_table(run_dir, table)
