@@ -374,30 +374,40 @@ def _is_path(name: str) -> bool:
     return name.endswith(".toml") or os.sep in name or name.startswith(".")
 
 
+def _is_file(path: Path) -> bool:
+    """Whether `path` is a file; a name no file system takes (too long) is none."""
+    try:
+        return path.is_file()
+    except OSError:
+        return False
+
+
 def resolve_rig(name: str) -> Path:
     """The file a rig name or path stands for."""
     if _is_path(name):
         path = Path(name)
-        if not path.is_file():
-            raise ConfigError(f"no such rig config file {name!r}")
+        if not _is_file(path):
+            raise ConfigError(f"no such rig config file {shown(name)}")
         return path
     for directory in _search_dirs():
         path = directory / f"{name}.toml"
-        if path.is_file():
+        if _is_file(path):
             return path
     where = ", ".join(str(d) for d in _search_dirs())
     known = sorted(p.stem for p in shipped_dir().glob("*.toml"))
     raise ConfigError(
-        f"unknown rig {name!r}: no {name}.toml in {where}; shipped rigs: {', '.join(known)}"
+        f"unknown rig {shown(name)}: no such NAME.toml in {where}; shipped rigs: {', '.join(known)}"
     )
 
 
 def resolve_plant(name: str) -> Path:
     """A plant overlay: a path, or the name of a file in the shipped `plants/`."""
     path = Path(name) if _is_path(name) else shipped_dir() / "plants" / f"{name}.toml"
-    if not path.is_file():
+    if not _is_file(path):
         known = sorted(p.stem for p in (shipped_dir() / "plants").glob("*.toml"))
-        raise ConfigError(f"no such plant overlay {name!r}; shipped overlays: {', '.join(known)}")
+        raise ConfigError(
+            f"no such plant overlay {shown(name)}; shipped overlays: {', '.join(known)}"
+        )
     return path
 
 

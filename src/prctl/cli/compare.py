@@ -27,9 +27,10 @@ def compare(
         ),
     ] = None,
     out: Annotated[
-        Path | None,
+        str | None,
         typer.Option(
             "--out",
+            metavar="PATH",
             help="directory for compare.json and compare.png "
             "(default RUN_DIR/compare, -RIG with --rig, -PLANT with --plant)",
         ),
@@ -40,6 +41,8 @@ def compare(
 
     from rich.console import Console
 
+    from prctl.atomic import write_text_atomic
+    from prctl.cli import options
     from prctl.cli.compare_view import joint_note, show_comparison
     from prctl.config import load_rig, resolve_plant, with_plant
     from prctl.figures.canvas import save_png
@@ -47,6 +50,7 @@ def compare(
     from prctl.records.reader import load_run, record_rig
     from prctl.replay import replay
 
+    given_out = None if out is None else options.output_dir(out, "--out")
     record = load_run(run_dir)
     model = record_rig(record) if rig is None else load_rig(rig)
     label = f"{model.name} model"
@@ -56,12 +60,12 @@ def compare(
         label = f"{model.name} + {resolve_plant(plant).stem}"
         name += f"-{resolve_plant(plant).stem}"
     replayed = replay(record, model)
-    if out is None:
-        out = run_dir / name
+    directory = run_dir / name if given_out is None else given_out
     simulated = Simulated(label, replayed.t, replayed.joints)
     compared = replayed.comparison
     notes = {"theta_rad": joint_note(compared.theta), "xoa_m": joint_note(compared.xoa)}
-    png = save_png(joints_figure(record, simulated, notes), out / "compare.png")
+    figure = joints_figure(record, simulated, notes)
+    png = directory / "compare.png"
     doc = {
         "run": str(run_dir),
         "plant": label,
@@ -72,7 +76,11 @@ def compare(
         **replayed.comparison.as_dict(),
         "figure": png.name,
     }
-    path = out / "compare.json"
-    path.write_text(json.dumps(doc, indent=2) + "\n")
+    path = directory / "compare.json"
+    try:
+        save_png(figure, png)
+        write_text_atomic(path, json.dumps(doc, indent=2) + "\n")
+    except OSError as exc:
+        raise options.write_error(exc, directory, "--out") from None
     show_comparison(replayed.comparison, label, Console())
     typer.echo(str(path))

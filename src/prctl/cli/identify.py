@@ -29,7 +29,10 @@ AXIS_CHOICES: dict[str, tuple[Axis, ...]] = {
 def identify(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
     write: Annotated[
-        Path, typer.Option("--write", help="the rig TOML to write with the identified values")
+        str,
+        typer.Option(
+            "--write", help="the rig TOML to write with the identified values", metavar="PATH"
+        ),
     ],
     board: Annotated[
         str | None, typer.Option("--board", help="board URL (default: the rig's board)")
@@ -43,8 +46,8 @@ def identify(
         typer.Option("--virtual-time", help="simulated time, as fast as it runs (sim:// only)"),
     ] = False,
     runs_dir: Annotated[
-        Path, typer.Option("--runs-dir", help="where run directories are made")
-    ] = Path("runs"),
+        str, typer.Option("--runs-dir", help="where run directories are made", metavar="PATH")
+    ] = "runs",
     from_runs: Annotated[
         list[Path] | None,
         typer.Option(
@@ -62,14 +65,13 @@ def identify(
     if axis not in AXIS_CHOICES:
         raise ConfigError(f"unknown axis {axis!r}; choose theta, xoa or both", key="--axis")
     axes = AXIS_CHOICES[axis]
-    if write.is_dir() or write.suffix != ".toml":
-        raise ConfigError(f"{str(write)!r} is not a .toml file name", key="--write")
+    target = options.output_file(write, "--write", ".toml")
     if from_runs:
         records = [load_run(path) for path in from_runs]
     else:
         record = _experiment(config, axes, board, yes, virtual_time, runs_dir)
         records = [record]
-    _fit_and_write(config, records, axes, write)
+    _fit_and_write(config, records, axes, target)
 
 
 def _experiment(
@@ -78,7 +80,7 @@ def _experiment(
     board: str | None,
     yes: bool,
     virtual_time: bool,
-    runs_dir: Path,
+    runs_dir: str,
 ) -> RunRecord:
     """Run the experiment as `prctl run` runs a move; exits unless it completed."""
     from prctl.boards.registry import open_board
@@ -88,12 +90,11 @@ def _experiment(
     from prctl.identify.experiment import run_experiment
     from prctl.records.reader import load_run
     from prctl.records.summary import summary_lines
-    from prctl.records.writer import check_runs_dir
     from prctl.runner import AbortRequest, MoveOptions, abort_on_signals
     from prctl.runner.view import LiveView
 
-    url = options.board_url(board or config.board, config)
-    check_runs_dir(runs_dir, config.name)
+    url = options.board_url(board, config)
+    runs = options.runs_dir(runs_dir, config.name)
     if virtual_time and url.scheme != "sim":
         raise ConfigError(
             f"simulated time drives only the simulator, not {url.scheme}://; drop "
@@ -123,7 +124,7 @@ def _experiment(
         device = open_board(url, config, clock)
         try:
             run_options = MoveOptions(
-                runs_dir=runs_dir,
+                runs_dir=runs,
                 board_url=url.text,
                 confirm=confirm,
                 helper_threads=(view.native_id,),
@@ -196,5 +197,8 @@ def _fit_and_write(
     written = replacements(fits) | gain_replacements(
         model_gains(identified), "from the identified model (prctl tune)"
     )
-    write_rig(config, written, header, write)
+    try:
+        write_rig(config, written, header, write)
+    except OSError as exc:
+        raise options.write_error(exc, write, "--write") from None
     typer.echo(f"rig written: {write}")

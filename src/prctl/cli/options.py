@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import errno
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -9,6 +11,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from prctl.boards.registry import BoardUrl
     from prctl.config import RigConfig
+    from prctl.errors import PrctlError
     from prctl.records.schema import Mode
     from prctl.service.client import ServiceClient
 
@@ -58,15 +61,16 @@ def rig(name: str) -> RigConfig:
     return load_rig(name)
 
 
-def board_url(text: str, config: RigConfig) -> BoardUrl:
-    """A board URL with its options checked against the rig, short of opening the board,
-    so that a bad URL is refused before anything (the start pose) is measured."""
+def board_url(given: str | None, config: RigConfig) -> BoardUrl:
+    """`--board` (the rig's board when not given; an empty one is refused, not taken for
+    it) with its options checked against the rig, short of opening the board, so that a
+    bad URL is refused before anything (the start pose) is measured."""
     from prctl.boards.mcc.selection import check_url
     from prctl.boards.registry import parse_board_url
     from prctl.boards.serial.options import parse_serial_options
     from prctl.boards.sim.options import parse_sim_options
 
-    url = parse_board_url(text)
+    url = parse_board_url(config.board if given is None else given)
     if url.scheme == "sim":
         parse_sim_options(url, config)
     elif url.scheme == "serial":
@@ -204,3 +208,98 @@ def picture_point(x: str | None, y: str | None, config: RigConfig | str) -> Pict
         )
     raw = config.raw["move"]
     return PicturePoint(str(raw["x"]), str(raw["y"]), config.move.x, config.move.y, is_default=True)
+
+
+#: the longest file name a Linux file system takes (NAME_MAX)
+MAX_NAME_BYTES = 255
+#: errors writing an output that are the machine's fault (exit 1), not the path's (exit 2)
+_FAULT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EFBIG})
+
+
+def _check_path_text(text: str, option: str) -> Path:
+    """Refuse a path no file system would take, before anything runs or is written; the
+    text is checked, not a `Path`, which reads "" as the current directory."""
+    from prctl.errors import ConfigError
+    from prctl.units import shown
+
+    if text == "" or not text.isprintable():
+        what = "empty" if text == "" else "holds a control character (a newline?)"
+        raise ConfigError(f"the path {shown(text)} is {what}; give a file name", key=option)
+    path = Path(text)
+    for part in path.parts:
+        if len(part.encode(errors="surrogateescape")) > MAX_NAME_BYTES:
+            raise ConfigError(
+                f"{shown(part)} is longer than a file name can be ({MAX_NAME_BYTES} bytes); "
+                "give a shorter name",
+                key=option,
+            )
+    return path
+
+
+def _check_parent(path: Path, option: str) -> None:
+    """The nearest existing directory above `path` must be one we can create files in."""
+    from prctl.errors import ConfigError
+
+    parent = path.absolute().parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigError(
+            f"cannot write under {parent}: not a writable directory; give a path in one",
+            key=option,
+        )
+
+
+def output_dir(text: str, option: str) -> Path:
+    """An output directory, checked before any work is done: a sane path, a directory if
+    it exists, else one that can be made."""
+    from prctl.errors import ConfigError
+
+    path = _check_path_text(text, option)
+    if path.exists() and not path.is_dir():
+        raise ConfigError(
+            f"{path} exists and is not a directory; give a directory (new or existing)",
+            key=option,
+        )
+    _check_parent(path, option)
+    return path
+
+
+def output_file(text: str, option: str, suffix: str) -> Path:
+    """An output file ending in `suffix`, checked before any work is done; one that exists
+    must be a regular file, since it is replaced (a device node or a fifo never is)."""
+    from prctl.errors import ConfigError
+
+    path = _check_path_text(text, option)
+    if path.suffix != suffix:
+        raise ConfigError(f"{str(path)!r} is not a {suffix} file name", key=option)
+    if path.exists() and not path.is_file():
+        raise ConfigError(
+            f"{path} exists and is not a regular file; give a new file or a {suffix} file "
+            "to replace",
+            key=option,
+        )
+    _check_parent(path, option)
+    return path
+
+
+def runs_dir(text: str, rig_name: str) -> Path:
+    """`--runs-dir`, refused before the board is opened if a move could not record into it."""
+    from prctl.records.writer import check_runs_dir
+
+    path = _check_path_text(text, "--runs-dir")
+    check_runs_dir(path, rig_name)
+    return path
+
+
+def write_error(exc: OSError, path: Path, option: str) -> PrctlError:
+    """What writing an output failed on, as one line: a full disk or an I/O error is a fault
+    (exit 1); a path the system refuses (/proc, a read-only mount) is bad input (exit 2)."""
+    from prctl.errors import ConfigError, RecordError
+
+    why = exc.strerror or str(exc)
+    if exc.filename is not None:
+        path = Path(str(exc.filename))
+    if exc.errno in _FAULT_ERRNOS:
+        return RecordError(f"cannot write {path}: {why}; free space or fix the disk, then retry")
+    return ConfigError(f"cannot write {path}: {why}; give a writable path", key=option)

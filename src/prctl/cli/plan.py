@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -12,7 +11,9 @@ from prctl.cli import options
 
 def plan(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
-    out: Annotated[Path, typer.Option("--out", help="directory for table.csv and legacy/")],
+    out: Annotated[
+        str, typer.Option("--out", help="directory for table.csv and legacy/", metavar="PATH")
+    ],
     x: Annotated[str | None, typer.Option("--x", help=options.X_HELP)] = None,
     y: Annotated[str | None, typer.Option("--y", help=options.Y_HELP)] = None,
     from_theta: Annotated[
@@ -38,6 +39,7 @@ def plan(
     from prctl.plan.planner import Pose
     from prctl.records.tablefile import save_table
 
+    directory = options.output_dir(out, "--out")
     config = options.rig(rig)
     point = options.picture_point(x, y, config)
     home = home_pose(config)
@@ -53,7 +55,10 @@ def plan(
         move_time=None if move_time is None else options.move_time(move_time),
         coupled=coupled,
     )
-    save_table(out, table)
+    try:
+        save_table(directory, table)
+    except OSError as exc:
+        raise options.write_error(exc, directory, "--out") from None
     tr = table.trajectory
     typer.echo(point.describe())
     typer.echo(
@@ -61,4 +66,4 @@ def plan(
         f"{tr.theta[-1]:+.5f} rad, xoa {tr.xoa[0]:.5f} -> {tr.xoa[-1]:.5f} m; "
         f"{table.clipped} D/A samples clipped"
     )
-    typer.echo(str(out))
+    typer.echo(str(directory))

@@ -17,15 +17,15 @@ LENGTH_UNIT_HELP = "length unit of index.html's summary, beside mm (in, mm, cm, 
 
 def plot(
     run_dir: Annotated[Path, typer.Argument(help=RUN_DIR_HELP)],
-    out: Annotated[
-        Path | None,
-        typer.Option("--out", help=OUT_HELP),
-    ] = None,
+    out: Annotated[str | None, typer.Option("--out", help=OUT_HELP, metavar="PATH")] = None,
     length_unit: Annotated[str, typer.Option("--length-unit", help=LENGTH_UNIT_HELP)] = "in",
 ) -> None:
     """Draw a run's figures (joints, D/A loop-back, XY paths, timing) and an index.html."""
+    from prctl.cli import options
+
     check_length_unit(length_unit)
-    rendered = draw_figures(run_dir, out, length_unit)
+    directory = None if out is None else options.output_dir(out, "--out")
+    rendered = draw_figures(run_dir, directory, length_unit)
     typer.echo(f"{len(rendered.pngs)} figures in {rendered.index.parent}")
     typer.echo(str(rendered.index))
 
@@ -46,7 +46,12 @@ def check_length_unit(unit: str) -> None:
 
 def draw_figures(run_dir: Path, out: Path | None = None, length_unit: str = "in") -> Rendered:
     """Read the run directory and write its figures and index (default RUN_DIR/figures)."""
-    from prctl.figures.render import render_run
+    from prctl.cli import options
+    from prctl.figures.render import DEFAULT_DIR, render_run
     from prctl.records.reader import load_run
 
-    return render_run(load_run(run_dir), out, length_unit)
+    record = load_run(run_dir)
+    try:
+        return render_run(record, out, length_unit)
+    except OSError as exc:
+        raise options.write_error(exc, out or run_dir / DEFAULT_DIR, "--out") from None

@@ -31,8 +31,8 @@ def run(
         typer.Option("--virtual-time", help="simulated time, as fast as it runs (sim:// only)"),
     ] = False,
     runs_dir: Annotated[
-        Path, typer.Option("--runs-dir", help="where run directories are made")
-    ] = Path("runs"),
+        str, typer.Option("--runs-dir", help="where run directories are made", metavar="PATH")
+    ] = "runs",
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
@@ -60,7 +60,6 @@ def run(
     from prctl.errors import ConfigError
     from prctl.records.meta import planned_meta
     from prctl.records.summary import board_kind, plan_lines, summary_lines
-    from prctl.records.writer import check_runs_dir
     from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
     from prctl.runner.view import LiveView
 
@@ -71,8 +70,8 @@ def run(
     duration = None if move_time is None else options.move_time(move_time)
     chosen_mode = options.mode(mode)
     options.rt_priority(rt_priority)
-    url = options.board_url(board or config.board, config)
-    check_runs_dir(runs_dir, config.name)
+    url = options.board_url(board, config)
+    runs = options.runs_dir(runs_dir, config.name)
     if virtual_time and url.scheme != "sim":
         raise ConfigError(
             f"simulated time drives only the simulator, not {url.scheme}://; drop "
@@ -115,7 +114,7 @@ def run(
                 mode=chosen_mode,
                 move_time=duration,
                 rt_priority=rt_priority,
-                runs_dir=runs_dir,
+                runs_dir=runs,
                 board_url=url.text,
                 confirm=confirm,
                 helper_threads=(view.native_id,),

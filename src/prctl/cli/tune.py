@@ -10,7 +10,6 @@ for that plant.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
@@ -62,16 +61,20 @@ def tune(
         ),
     ] = None,
     write: Annotated[
-        Path | None,
-        typer.Option("--write", help="write the rig file with the proposed gains to FILE.toml"),
+        str | None,
+        typer.Option(
+            "--write",
+            help="write the rig file with the proposed gains to FILE.toml",
+            metavar="PATH",
+        ),
     ] = None,
 ) -> None:
     """Print PID gains derived from the rig's motor model; --write writes them."""
     from prctl.config import with_plant
-    from prctl.errors import ConfigError
     from prctl.identify.rigfile import write_rig
     from prctl.tune.gains import GAIN_UNITS, OMEGA_T, gain_replacements, gain_values, model_gains
 
+    target = None if write is None else options.output_file(write, "--write", ".toml")
     base = options.rig(rig)
     model = base if plant is None else with_plant(base, plant)
     gains = model_gains(model)
@@ -86,7 +89,7 @@ def tune(
         unit = GAIN_UNITS[axis][key]
         current = getattr(getattr(base, axis).pid, key)
         typer.echo(f"{dotted:<14} {f'{current:.6g} {unit}':>22} {f'{value:.6g} {unit}':>22}")
-    if write is None:
+    if target is None:
         return
     replacements = gain_replacements(gains, "from the motor model (prctl tune)")
     header = [f"Written by prctl tune from {model.source}: PID gains from the motor model."]
@@ -94,9 +97,7 @@ def tune(
         replacements |= _motor_replacements(base, model, plant)
         header.append(f"Motor values from the plant overlay {plant}.")
     try:
-        write_rig(base, replacements, header, write)
+        write_rig(base, replacements, header, target)
     except OSError as exc:
-        raise ConfigError(
-            f"cannot write {write}: {exc.strerror}; give a writable path", key="--write"
-        ) from None
-    typer.echo(f"wrote {write}")
+        raise options.write_error(exc, target, "--write") from None
+    typer.echo(f"wrote {target}")

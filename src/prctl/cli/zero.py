@@ -29,7 +29,7 @@ def zero(
     from prctl.clock import MonotonicClock
 
     config = options.rig(rig)
-    url = board or config.board
+    url = options.board_url(board, config).text
     opened = open_board(url, config, MonotonicClock())
     opened.close()  # close zeroes every output first: the one thing this command is for
     typer.echo(f"{url}: every D/A output at 0 V ({opened.info.describe()})")

@@ -8,6 +8,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from prctl.atomic import write_atomic
+
 #: figure size in inches and resolution of the PNGs
 SIZE = (9.0, 6.0)
 DPI = 100
@@ -23,6 +25,4 @@ def new_figure(title: str, rows: int = 1, cols: int = 1) -> tuple[Figure, list[A
 
 
 def save_png(fig: Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png")
-    return path
+    return write_atomic(path, lambda partial: fig.savefig(partial, format="png"))

@@ -11,6 +11,7 @@ import base64
 from html import escape
 from pathlib import Path
 
+from prctl.atomic import write_text_atomic
 from prctl.figures.summary import DEFAULT_LENGTH_UNIT, summary_rows
 from prctl.records.reader import RunRecord
 
@@ -53,5 +54,5 @@ def write_index(
         "</body></html>\n"
     )
     path = out_dir / "index.html"
-    path.write_text(page, encoding="utf-8")
+    write_text_atomic(path, page)
     return path

@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from prctl.atomic import write_text_atomic
 from prctl.config import RigConfig, validate_rig
 from prctl.errors import ConfigError
 from prctl.units import from_si
@@ -109,8 +110,5 @@ def write_rig(
     body = replace_keys(source.read_text(), replacements)
     text = "".join(f"# {line}\n" if line else "#\n" for line in header) + body
     written = validate_rig(tomllib.loads(text), str(path))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.name}.partial")
-    partial.write_text(text)
-    partial.replace(path)
+    write_text_atomic(path, text)
     return written

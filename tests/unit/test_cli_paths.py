@@ -1,0 +1,171 @@
+"""Output paths a command cannot use are refused in one line before anything runs or is
+written (exit 2); a disk that fills while writing is a fault in one line (exit 1), and
+leaves no half-written file behind."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from prctl.cli.app import main
+from tests.synthrun import MakeRun
+from tests.tmpfs import fill, tmpfs
+
+LONG = "a" * 300
+HUGE = "a" * 65536
+
+
+def _prctl(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], *args: str | Path
+) -> tuple[int, str]:
+    """`prctl ARGS` in this process: its exit code and its one stderr line."""
+    monkeypatch.setattr(sys, "argv", ["prctl", *map(str, args)])
+    with pytest.raises(SystemExit) as caught:
+        main()
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("error: "), lines
+    assert isinstance(caught.value.code, int)
+    return caught.value.code, lines[0]
+
+
+def _fifo(where: Path) -> Path:
+    os.mkfifo(where)
+    return where
+
+
+def test_tune_write_refuses_a_fifo_and_a_symlink_to_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fifo = _fifo(tmp_path / "node.toml")
+    link = tmp_path / "link.toml"
+    link.symlink_to(fifo)
+    for target in (fifo, link):
+        code, line = _prctl(monkeypatch, capsys, "tune", "--rig", "prototype", "--write", target)
+        assert code == 2
+        assert f"--write: {target} exists and is not a regular file" in line
+    assert fifo.is_fifo() and link.is_symlink()
+
+
+def test_tune_write_must_name_a_toml_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    target = tmp_path / "gains.txt"
+    code, line = _prctl(monkeypatch, capsys, "tune", "--rig", "prototype", "--write", target)
+    assert (code, line) == (2, f"error: --write: {str(target)!r} is not a .toml file name")
+    assert not target.exists()
+
+
+def test_tune_write_replaces_a_regular_file_whole(tmp_path: Path) -> None:
+    from tests.unit.cli import prctl
+
+    target = tmp_path / "rig.toml"
+    target.write_text("old\n")
+    result = prctl("tune", "--rig", "prototype", "--write", target)
+    assert result.returncode == 0, result.stderr
+    assert target.read_text().startswith("# Written by prctl tune")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rig.toml"]
+
+
+def test_identify_write_refuses_a_fifo_before_the_experiment(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fifo = _fifo(tmp_path / "rig.toml")
+    runs = tmp_path / "runs"
+    code, line = _prctl(
+        monkeypatch, capsys, "identify", "--rig", "prototype", "--write", fifo,
+        "--yes", "--virtual-time", "--runs-dir", runs,
+    )  # fmt: skip
+    assert code == 2
+    assert "exists and is not a regular file" in line
+    assert not runs.exists()
+
+
+@pytest.mark.parametrize(
+    ("out", "said"),
+    [
+        ("/etc/passwd", "/etc/passwd exists and is not a directory"),
+        ("/dev/null", "/dev/null exists and is not a directory"),
+        ("/proc/x", "cannot write /proc/x: No such file or directory; give a writable path"),
+        (f"/tmp/{LONG}", "is longer than a file name can be (255 bytes)"),
+        ("", "the path '' is empty"),
+        ("a\nb", "holds a control character"),
+    ],
+)
+def test_plan_out_a_path_it_cannot_use_is_refused_in_one_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], out: str, said: str
+) -> None:
+    code, line = _prctl(monkeypatch, capsys, "plan", "--rig", "prototype", "--out", out)
+    assert code == 2
+    assert line.startswith("error: --out: ")
+    assert said in line
+
+
+@pytest.mark.parametrize("option", ["--runs-dir", "--board"])
+def test_run_refuses_an_empty_runs_dir_or_board(
+    option: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ("run", "--rig", "prototype", "--yes", "--virtual-time", option, "")
+    code, line = _prctl(monkeypatch, capsys, *args)
+    assert code == 2
+    assert "''" in line
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("check-config", HUGE),
+        ("zero", "--rig", HUGE),
+        ("tune", "--rig", "prototype", "--plant", HUGE),
+        ("tune", "--rig", "prototype", "--write", f"{LONG}.toml"),
+    ],
+)
+def test_a_name_too_long_for_a_file_is_refused_in_one_line(
+    args: tuple[str, ...], monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, line = _prctl(monkeypatch, capsys, *args)
+    assert code == 2
+    assert len(line) < 400
+
+
+def test_plot_out_a_long_name_is_refused_before_the_record_is_read(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, line = _prctl(monkeypatch, capsys, "plot", tmp_path / "no-run", "--out", LONG)
+    assert code == 2
+    assert line.startswith("error: --out: ")
+
+
+def test_compare_refuses_a_plant_name_too_long_for_a_file(
+    make_run: MakeRun, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, line = _prctl(monkeypatch, capsys, "compare", make_run(), "--plant", HUGE)
+    assert code == 2
+    assert "no such plant overlay" in line
+
+
+def _leftovers(directory: Path) -> list[str]:
+    return sorted(p.name for p in directory.rglob("*") if p.name.endswith(".partial"))
+
+
+def test_a_full_disk_under_plan_plot_and_compare_is_one_line_and_exit_1(
+    make_run: MakeRun,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    run = make_run()
+    with tmpfs(tmp_path / "disk", "1m") as disk:
+        fill(disk)
+        for args in (
+            ("plan", "--rig", "prototype", "--out", disk / "plan"),
+            ("plot", run, "--out", disk / "figures"),
+            ("compare", run, "--out", disk / "compare"),
+        ):
+            code, line = _prctl(monkeypatch, capsys, *args)
+            assert code == 1
+            assert "No space left on device; free space or fix the disk, then retry" in line
+        assert _leftovers(disk) == []
