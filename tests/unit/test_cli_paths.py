@@ -147,8 +147,9 @@ def test_compare_refuses_a_plant_name_too_long_for_a_file(
     assert "no such plant overlay" in line
 
 
-def _leftovers(directory: Path) -> list[str]:
-    return sorted(p.name for p in directory.rglob("*") if p.name.endswith(".partial"))
+def _leftovers(disk: Path) -> list[str]:
+    """Files left on the full disk besides its filler: none, not even empty ones."""
+    return sorted(p.name for p in disk.rglob("*") if p.is_file() and p.name != "filler")
 
 
 def test_a_full_disk_under_plan_plot_and_compare_is_one_line_and_exit_1(

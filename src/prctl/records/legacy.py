@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from prctl.atomic import write_text_atomic
 from prctl.plan.inverse_model import CommandTable
 
 METRE_PER_INCH = 0.0254
@@ -30,7 +31,7 @@ AD_FILES = ("ch0.txt", "ch1.txt", "ch2.txt", "ch3.txt")
 
 
 def write_column(path: Path, values: Iterable[float]) -> None:
-    path.write_text("".join(f"{v:f}\n" for v in values))
+    write_text_atomic(path, "".join(f"{v:f}\n" for v in values))
 
 
 def write_legacy_table(directory: Path, table: CommandTable) -> None:

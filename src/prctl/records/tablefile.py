@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from prctl.atomic import write_atomic
 from prctl.plan.inverse_model import CommandTable
 from prctl.records.legacy import write_legacy_table
 
@@ -55,13 +56,13 @@ def table_columns(table: CommandTable) -> NDArray[np.float64]:
 
 
 def write_table_csv(path: Path, table: CommandTable) -> None:
-    np.savetxt(
+    columns = table_columns(table)
+    fmt = ["%d"] + ["%.10g"] * (len(COLUMNS) - 1)
+    write_atomic(
         path,
-        table_columns(table),
-        delimiter=",",
-        header=",".join(COLUMNS),
-        comments="",
-        fmt=["%d"] + ["%.10g"] * (len(COLUMNS) - 1),
+        lambda partial: np.savetxt(
+            partial, columns, delimiter=",", header=",".join(COLUMNS), comments="", fmt=fmt
+        ),
     )
 
 
