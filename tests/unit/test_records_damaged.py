@@ -9,6 +9,7 @@ process reads as `interrupted`.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -59,6 +60,58 @@ def test_plot_and_compare_read_a_record_with_a_cut_row(
     assert result.stderr.startswith("warning: ")
     assert "its last row is cut" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def _header_cut(text: str) -> str:
+    return text[: text.index(",")]
+
+
+def _huge_field(text: str) -> str:
+    header, first, rest = text.split("\n", 2)
+    return f"{header}\n{'1' * 200_000}{first}\n{rest}"
+
+
+@pytest.mark.parametrize(
+    ("damage", "said"),
+    [
+        (_header_cut, "samples.csv is cut in its header"),
+        (_huge_field, "samples.csv is not a CSV table (field larger than field limit"),
+    ],
+)
+@pytest.mark.parametrize("command", ["plot", "compare"])
+def test_a_samples_csv_no_reader_can_use_is_one_line_and_exit_2(
+    make_run: MakeRun,
+    tmp_path: Path,
+    command: str,
+    damage: Callable[[str], str],
+    said: str,
+) -> None:
+    run = make_run()
+    path = run / "samples.csv"
+    path.write_text(damage(path.read_text()))
+    result = prctl(command, run, "--out", tmp_path / "out")
+    assert result.returncode == 2
+    assert said in one_error_line(result)  # no warning beside it
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command", ["plot", "compare"])
+def test_huge_values_in_samples_are_drawn_without_numpy_warnings(
+    make_run: MakeRun, tmp_path: Path, command: str
+) -> None:
+    run = make_run()
+    path = run / "samples.csv"
+    header, *rows = path.read_text().splitlines()
+    names = header.split(",")
+    for i in (3, 4):
+        cells = rows[i].split(",")
+        for name in ("lateness_s", "ai0_v", "ao0_v", "theta_rad"):
+            cells[names.index(name)] = "1e308"
+        rows[i] = ",".join(cells)
+    path.write_text("\n".join([header, *rows]) + "\n")
+    result = prctl(command, run, "--out", tmp_path / "out")
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""
 
 
 def deep(depth: int) -> str:

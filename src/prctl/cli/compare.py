@@ -39,6 +39,7 @@ def compare(
     """Simulate the D/A volts a run wrote from its start pose; compare with what it measured."""
     import json
 
+    import numpy as np
     from rich.console import Console
 
     from prctl.atomic import write_text_atomic
@@ -59,28 +60,29 @@ def compare(
         model = with_plant(model, plant)
         label = f"{model.name} + {resolve_plant(plant).stem}"
         name += f"-{resolve_plant(plant).stem}"
-    replayed = replay(record, model)
     directory = run_dir / name if given_out is None else given_out
-    simulated = Simulated(label, replayed.t, replayed.joints)
-    compared = replayed.comparison
-    notes = {"theta_rad": joint_note(compared.theta), "xoa_m": joint_note(compared.xoa)}
-    figure = joints_figure(record, simulated, notes)
     png = directory / "compare.png"
-    doc = {
-        "run": str(run_dir),
-        "plant": label,
-        "plant_source": model.source,
-        "dac_source": "samples.csv ao0_v, ao1_v (the D/A volts written each tick)",
-        "ticks_recorded": int(record.samples["t_s"].size),
-        "ticks_replayed": replayed.ticks_played,
-        **replayed.comparison.as_dict(),
-        "figure": png.name,
-    }
     path = directory / "compare.json"
-    try:
-        save_png(figure, png)
-        write_text_atomic(path, json.dumps(doc, indent=2) + "\n")
-    except OSError as exc:
-        raise options.write_error(exc, directory, "--out") from None
+    # A damaged record's huge values (1e308) come out off-scale, not as numpy's warnings
+    with np.errstate(over="ignore", invalid="ignore"):
+        replayed = replay(record, model)
+        simulated = Simulated(label, replayed.t, replayed.joints)
+        compared = replayed.comparison
+        notes = {"theta_rad": joint_note(compared.theta), "xoa_m": joint_note(compared.xoa)}
+        doc = {
+            "run": str(run_dir),
+            "plant": label,
+            "plant_source": model.source,
+            "dac_source": "samples.csv ao0_v, ao1_v (the D/A volts written each tick)",
+            "ticks_recorded": int(record.samples["t_s"].size),
+            "ticks_replayed": replayed.ticks_played,
+            **compared.as_dict(),
+            "figure": png.name,
+        }
+        try:
+            save_png(joints_figure(record, simulated, notes), png)
+            write_text_atomic(path, json.dumps(doc, indent=2) + "\n")
+        except OSError as exc:
+            raise options.write_error(exc, directory, "--out") from None
     show_comparison(replayed.comparison, label, Console())
     typer.echo(str(path))

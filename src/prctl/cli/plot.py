@@ -46,12 +46,16 @@ def check_length_unit(unit: str) -> None:
 
 def draw_figures(run_dir: Path, out: Path | None = None, length_unit: str = "in") -> Rendered:
     """Read the run directory and write its figures and index (default RUN_DIR/figures)."""
+    import numpy as np
+
     from prctl.cli import options
     from prctl.figures.render import DEFAULT_DIR, render_run
     from prctl.records.reader import load_run
 
     record = load_run(run_dir)
     try:
-        return render_run(record, out, length_unit)
+        # A damaged record's huge values (1e308) are drawn as off-scale, not warned about
+        with np.errstate(over="ignore", invalid="ignore"):
+            return render_run(record, out, length_unit)
     except OSError as exc:
         raise options.write_error(exc, out or run_dir / DEFAULT_DIR, "--out") from None

@@ -25,8 +25,9 @@ class Converter:
 
     def convert(self, volts: float) -> float:
         """The volts the converter actually produces (D/A) or reports (A/D)."""
-        code = round((volts - self.low) / self.lsb)
-        code = min(max(code, 0), (1 << self.bits) - 1)
+        # clamped before it is divided, so that 1e308 V (a damaged record) is full scale
+        clamped = min(max(volts, self.low), self.high)
+        code = min(round((clamped - self.low) / self.lsb), (1 << self.bits) - 1)
         return self.low + code * self.lsb
 
 

@@ -75,7 +75,12 @@ def _read_samples(run_dir: Path) -> tuple[dict[str, FloatArray], dict[str, NDArr
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         raise _not_a_run(run_dir, f"samples.csv is not readable text ({exc})") from None
-    rows = list(csv.reader(io.StringIO(text, newline="")))
+    try:
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise _not_a_run(run_dir, f"samples.csv is not a CSV table ({exc})") from None
+    if len(rows) == 1 and not text.endswith("\n"):
+        raise _not_a_run(run_dir, "samples.csv is cut in its header")
     if rows and not text.endswith("\n"):
         # The recording stopped mid-row (a full disk, a killed process): every row
         # before it was written whole.
