@@ -218,3 +218,22 @@ def test_abort_exits_0_on_an_acknowledgement(fake_service: tuple[Path, list[byte
     result = prctl("abort", "--socket", path, timeout=30)
     assert result.returncode == 0, result.stderr
     assert result.stdout == "aborted before its first tick; nothing moved\n"
+
+
+def test_a_refusal_with_control_characters_is_printed_as_one_inert_line(
+    fake_service: tuple[Path, list[bytes]],
+) -> None:
+    path, replies = fake_service
+    message = "no move\x1b[2J\x1b[31m is running\nerror: forged second line\r\x07"
+    replies += [line(IDLE.to_json()), line({"ok": False, "error": "idle", "message": message})]
+    result = prctl("abort", "--socket", path, timeout=30)
+    assert result.returncode == 2, result.stderr
+    said = one_error_line(result)
+    assert said == (
+        "error: no move\\x1b[2J\\x1b[31m is running\\nerror: forged second line\\r\\x07"
+    )
+
+
+def test_every_text_of_a_reply_is_made_printable() -> None:
+    reply = parse_reply("status", line(IDLE.to_json() | {"rig": "fa\x1bst\u2028"}))
+    assert reply["rig"] == "fa\\x1bst\\u2028"

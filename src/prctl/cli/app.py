@@ -121,7 +121,7 @@ def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) ->
 def main() -> None:
     from typer._click.exceptions import NoArgsIsHelpError
 
-    from prctl.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrctlError
+    from prctl.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrctlError, printable
 
     warnings.showwarning = _one_line_warning
     try:
@@ -133,10 +133,10 @@ def main() -> None:
         sys.exit(exc.exit_code)
     except typer.TyperException as exc:
         # "Missing option", "No such option", a bad choice: one line like every refusal
-        print(f"error: {' '.join(exc.format_message().split())}", file=sys.stderr)
+        print(f"error: {printable(' '.join(exc.format_message().split()))}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     except PrctlError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {printable(str(exc))}", file=sys.stderr)
         sys.exit(exc.exit_code)
     except (KeyboardInterrupt, typer.Abort):
         print("interrupted", file=sys.stderr)

@@ -14,7 +14,7 @@ import math
 from collections.abc import Callable
 from typing import Any, NoReturn
 
-from prctl.errors import MalformedReplyError, ServiceRefusedError
+from prctl.errors import MalformedReplyError, ServiceRefusedError, printable
 
 #: a reply line longer than this is not read on (the longest, `runs` of 1000, is ~0.5 MB)
 MAX_REPLY = 4 * 1024 * 1024
@@ -133,10 +133,21 @@ REPLIES: dict[str, Check] = {
 REFUSAL = obj({"error": text, "message": text})
 
 
+def _printable(value: Any) -> Any:
+    """Every text in a reply made printable: the clients print what the service says."""
+    if isinstance(value, str):
+        return printable(value)
+    if isinstance(value, dict):
+        return {printable(k): _printable(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_printable(v) for v in value]
+    return value
+
+
 def parse_reply(op: str, line: bytes) -> dict[str, Any]:
     """The reply line to request `op`, checked; a refusal raises `ServiceRefusedError`."""
     try:
-        reply = json.loads(line)
+        reply = _printable(json.loads(line))
     except (ValueError, RecursionError) as exc:
         why = "nests too deep" if isinstance(exc, RecursionError) else f"is not JSON ({exc})"
         _malformed(op, why)
