@@ -303,6 +303,17 @@ class Channels(_Strict):
     ai: tuple[Channel, Channel, Channel, Channel] = (0, 1, 2, 3)
     ao: tuple[Channel, Channel] = (0, 1)
 
+    @model_validator(mode="after")
+    def _distinct(self) -> Channels:
+        # one channel read as two inputs (or driven as both motors) would feed one
+        # joint's signal into the other's loop
+        for name, channels in (("ai", self.ai), ("ao", self.ao)):
+            if len(set(channels)) != len(channels):
+                raise ValueError(
+                    f"{name} = {list(channels)} names a channel twice; give distinct channels"
+                )
+        return self
+
 
 class Daq(_Strict):
     ai_range: VoltRange
@@ -355,6 +366,22 @@ class RigConfig(_Strict):
     #: where it was loaded from, and the TOML as read, for the run record
     source: str = ""
     raw: dict[str, Any] = Field(default_factory=dict, repr=False)
+
+    @model_validator(mode="after")
+    def _travel_within_the_pots(self) -> RigConfig:
+        # a joint beyond what its pot reads could never be seen there: the safety check
+        # would trip on the sensor range before the travel limit it was meant to enforce
+        low, high = self.daq.ai_range
+        for name, axis in (("theta", self.theta), ("xoa", self.xoa)):
+            ends = sorted(axis.sensor_gain * v + axis.sensor_offset for v in (low, high))
+            if not ends[0] <= axis.travel[0] < axis.travel[1] <= ends[1]:
+                unit = "rad" if name == "theta" else "m"
+                raise ValueError(
+                    f"{name}.travel [{axis.travel[0]:g}, {axis.travel[1]:g}] {unit} reaches "
+                    f"beyond what its pot reads over daq.ai_range, [{ends[0]:g}, {ends[1]:g}] "
+                    f"{unit}; narrow the travel or check sensor_gain and sensor_offset"
+                )
+        return self
 
 
 def shipped_dir() -> Path:
@@ -461,7 +488,7 @@ def _depth(data: object) -> int:
 
 def _first_error(exc: ValidationError, source: str) -> ConfigError:
     err = exc.errors()[0]
-    key = ".".join(str(part) for part in err["loc"]) or "(top level)"
+    key = ".".join(str(part) for part in err["loc"]) or None
     if err["type"] == "extra_forbidden":
         message = "unknown key; remove it or check its spelling"
     elif err["type"] == "missing":

@@ -185,8 +185,8 @@ def to_si(value: object, unit: str, *, key: str | None = None, source: str | Non
     """Read `value` (a string such as "8.3711e-5 ozf*in*s**2") and return it in SI.
 
     `unit` is an SI unit of the expected dimension, e.g. "kg*m**2". A bare number (a TOML
-    number, or a string without a unit) is accepted only where `unit` is dimensionless:
-    anything else must say its unit.
+    number, or a string without a unit) is accepted only where `unit` is "dimensionless"
+    (a ratio, a gain): anything else, an angle in radians included, must say its unit.
     """
     if isinstance(value, bool) or not isinstance(value, int | float | str):
         raise ConfigError(
@@ -232,7 +232,9 @@ def _convert(
     """`number` of the unit `factors` in SI `unit`, if the dimensions agree."""
     factor, dimensionality = _target(unit)
     if factors is None:
-        if dimensionality != _target("dimensionless")[1]:
+        # pint counts radians dimensionless, but a bare angle is as ambiguous as a bare
+        # length (rad or deg?): it must say its unit like every other dimension
+        if unit != "dimensionless":
             raise ConfigError(
                 f'{shown(value)} has no unit; write it with its unit, e.g. "{value} {unit}"',
                 key=key,

@@ -123,6 +123,26 @@ CASES = [
         'kd = "10 V*s/rad"\ntolerance = "2 mrad"\nderivative_cutoff = "5 Hz"',
         None,
     ),
+    ("ao = [0, 1]", "ao = [0, 0]", r"daq\.channels: ao = \[0, 0\] names a channel twice"),
+    ("ai = [0, 1, 2, 3]", "ai = [0, 1, 2, 1]", r"daq\.channels: ai = \[0, 1, 2, 1\] names a"),
+    (
+        'travel = ["-1.0 rad", "1.0 rad"]',
+        'travel = ["-1.0 rad", 1.0]',
+        r"theta\.travel: 1\.0 has no",
+    ),
+    ('sensor_offset = "0 rad"', "sensor_offset = 0", r"theta\.sensor_offset: 0 has no unit"),
+    (
+        'travel = ["-1.0 rad", "1.0 rad"]',
+        'travel = ["-1.0 rad", "1.2 rad"]',
+        r"toml: theta\.travel \[-1, 1\.2\] rad reaches beyond what its pot reads over "
+        r"daq\.ai_range, \[-1\.1505, 1\.1505\] rad",
+    ),
+    (
+        'travel = ["3.04645 in", "3.64645 in"]',
+        'travel = ["3.04645 in", "3.7 in"]',
+        r"xoa\.travel \[0\.0773798, 0\.09398\] m reaches beyond",
+    ),
+    ('travel = ["-1.0 rad", "1.0 rad"]', 'travel = ["-1.15 rad", "1.15 rad"]', None),
     ('name = "prototype"', 'name = "../../etc"', r"name: '\.\./\.\./etc' is not a safe name"),
     ('name = "prototype"', 'name = ".hidden"', r"name: '\.hidden' is not a safe name: use 1 to 64"),
     ('name = "prototype"', 'name = ""', r"name: '' is not a safe name"),
