@@ -170,3 +170,18 @@ def test_a_full_disk_under_plan_plot_and_compare_is_one_line_and_exit_1(
             assert code == 1
             assert "No space left on device; free space or fix the disk, then retry" in line
         assert _leftovers(disk) == []
+
+
+def test_a_disk_failing_where_no_command_expects_it_is_one_line_and_exit_1(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.synthrun import synthesise_run
+
+    with tmpfs(tmp_path / "disk", "1m") as disk:
+        run = synthesise_run(disk / "run")
+        fill(disk)  # no room for the record's identify.json and figures
+        args = ("identify", "--rig", "prototype", "--from", run, "--write", tmp_path / "id.toml")
+        code, line = _prctl(monkeypatch, capsys, *args)
+    assert code == 1
+    assert line.startswith("error: No space left on device")
+    assert not (tmp_path / "id.toml").exists()

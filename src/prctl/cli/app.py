@@ -121,7 +121,13 @@ def _one_line_warning(message: Warning | str, *_where: object, **_kw: object) ->
 def main() -> None:
     from typer._click.exceptions import NoArgsIsHelpError
 
-    from prctl.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrctlError, printable
+    from prctl.errors import (
+        EXIT_ABORTED,
+        EXIT_BAD_INPUT,
+        EXIT_INTERRUPTED,
+        PrctlError,
+        printable,
+    )
 
     warnings.showwarning = _one_line_warning
     try:
@@ -138,6 +144,12 @@ def main() -> None:
     except PrctlError as exc:
         print(f"error: {printable(str(exc))}", file=sys.stderr)
         sys.exit(exc.exit_code)
+    except OSError as exc:
+        # A disk or file that failed where no command expected it (a full disk under a
+        # record's identify.json): a fault, one line, not a traceback
+        where = "" if exc.filename is None else f" ({exc.filename})"
+        print(f"error: {printable(f'{exc.strerror or exc}{where}')}", file=sys.stderr)
+        sys.exit(EXIT_ABORTED)
     except (KeyboardInterrupt, typer.Abort):
         print("interrupted", file=sys.stderr)
         sys.exit(EXIT_INTERRUPTED)
