@@ -122,7 +122,13 @@ def main() -> None:
     from typer._click.exceptions import NoArgsIsHelpError
 
     from prctl.cli.streams import guard_standard_streams
-    from prctl.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrctlError
+    from prctl.errors import (
+        EXIT_ABORTED,
+        EXIT_BAD_INPUT,
+        EXIT_INTERRUPTED,
+        PrctlError,
+        printable,
+    )
 
     guard_standard_streams()
     warnings.showwarning = _one_line_warning
@@ -135,11 +141,17 @@ def main() -> None:
         sys.exit(exc.exit_code)
     except typer.TyperException as exc:
         # "Missing option", "No such option", a bad choice: one line like every refusal
-        print(f"error: {' '.join(exc.format_message().split())}", file=sys.stderr)
+        print(f"error: {printable(' '.join(exc.format_message().split()))}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     except PrctlError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {printable(str(exc))}", file=sys.stderr)
         sys.exit(exc.exit_code)
+    except OSError as exc:
+        # A disk or file that failed where no command expected it (a full disk under a
+        # record's identify.json): a fault, one line, not a traceback
+        where = "" if exc.filename is None else f" ({exc.filename})"
+        print(f"error: {printable(f'{exc.strerror or exc}{where}')}", file=sys.stderr)
+        sys.exit(EXIT_ABORTED)
     except (KeyboardInterrupt, typer.Abort):
         print("interrupted", file=sys.stderr)
         sys.exit(EXIT_INTERRUPTED)

@@ -27,9 +27,10 @@ def compare(
         ),
     ] = None,
     out: Annotated[
-        Path | None,
+        str | None,
         typer.Option(
             "--out",
+            metavar="PATH",
             help="directory for compare.json and compare.png "
             "(default RUN_DIR/compare, -RIG with --rig, -PLANT with --plant)",
         ),
@@ -38,8 +39,11 @@ def compare(
     """Simulate the D/A volts a run wrote from its start pose; compare with what it measured."""
     import json
 
+    import numpy as np
     from rich.console import Console
 
+    from prctl.atomic import write_text_atomic
+    from prctl.cli import options
     from prctl.cli.compare_view import joint_note, show_comparison
     from prctl.config import load_rig, with_plant
     from prctl.config_files import resolve_plant
@@ -48,6 +52,7 @@ def compare(
     from prctl.records.reader import load_run, record_rig
     from prctl.replay import replay
 
+    given_out = None if out is None else options.output_dir(out, "--out")
     record = load_run(run_dir)
     model = record_rig(record) if rig is None else load_rig(rig)
     label = f"{model.name} model"
@@ -56,24 +61,29 @@ def compare(
         model = with_plant(model, plant)
         label = f"{model.name} + {resolve_plant(plant).stem}"
         name += f"-{resolve_plant(plant).stem}"
-    replayed = replay(record, model)
-    if out is None:
-        out = run_dir / name
-    simulated = Simulated(label, replayed.t, replayed.joints)
-    compared = replayed.comparison
-    notes = {"theta_rad": joint_note(compared.theta), "xoa_m": joint_note(compared.xoa)}
-    png = save_png(joints_figure(record, simulated, notes), out / "compare.png")
-    doc = {
-        "run": str(run_dir),
-        "plant": label,
-        "plant_source": model.source,
-        "dac_source": "samples.csv ao0_v, ao1_v (the D/A volts written each tick)",
-        "ticks_recorded": int(record.samples["t_s"].size),
-        "ticks_replayed": replayed.ticks_played,
-        **replayed.comparison.as_dict(),
-        "figure": png.name,
-    }
-    path = out / "compare.json"
-    path.write_text(json.dumps(doc, indent=2) + "\n")
+    directory = run_dir / name if given_out is None else given_out
+    png = directory / "compare.png"
+    path = directory / "compare.json"
+    # A damaged record's huge values (1e308) come out off-scale, not as numpy's warnings
+    with np.errstate(over="ignore", invalid="ignore"):
+        replayed = replay(record, model)
+        simulated = Simulated(label, replayed.t, replayed.joints)
+        compared = replayed.comparison
+        notes = {"theta_rad": joint_note(compared.theta), "xoa_m": joint_note(compared.xoa)}
+        doc = {
+            "run": str(run_dir),
+            "plant": label,
+            "plant_source": model.source,
+            "dac_source": "samples.csv ao0_v, ao1_v (the D/A volts written each tick)",
+            "ticks_recorded": int(record.samples["t_s"].size),
+            "ticks_replayed": replayed.ticks_played,
+            **compared.as_dict(),
+            "figure": png.name,
+        }
+        try:
+            save_png(joints_figure(record, simulated, notes), png)
+            write_text_atomic(path, json.dumps(doc, indent=2) + "\n")
+        except OSError as exc:
+            raise options.write_error(exc, directory, "--out") from None
     show_comparison(replayed.comparison, label, Console())
     typer.echo(str(path))
