@@ -85,8 +85,6 @@ def _experiment(
     """Run the experiment as `prctl run` runs a move; exits unless it completed."""
     from prctl.boards.registry import open_board
     from prctl.cli.run import _ask, _close
-    from prctl.clock import MonotonicClock, VirtualClock
-    from prctl.errors import ConfigError
     from prctl.identify.experiment import run_experiment
     from prctl.records.reader import load_run
     from prctl.records.summary import summary_lines
@@ -95,19 +93,7 @@ def _experiment(
 
     url = options.board_url(board, config)
     runs = options.runs_dir(runs_dir, config.name)
-    if virtual_time and url.scheme != "sim":
-        raise ConfigError(
-            f"simulated time drives only the simulator, not {url.scheme}://; drop "
-            "--virtual-time or use --board sim://",
-            key="--virtual-time",
-        )
-    if not yes and not sys.stdin.isatty():
-        raise ConfigError(
-            "stdin is not a terminal, so the experiment cannot be confirmed; pass --yes to "
-            "start it without asking",
-            key="--yes",
-        )
-    clock = VirtualClock() if virtual_time else MonotonicClock()
+    clock = options.run_clock(url, virtual_time, yes, "the experiment")
     abort = AbortRequest()
     view = LiveView(sys.stdout, interactive=sys.stdout.isatty())
     with ExitStack() as during_run:

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from prctl.boards.registry import BoardUrl
+    from prctl.clock import Clock
     from prctl.config import RigConfig
     from prctl.errors import PrctlError
     from prctl.records.schema import Mode
@@ -59,6 +60,30 @@ def rig(name: str) -> RigConfig:
     from prctl.config import load_rig
 
     return load_rig(name)
+
+
+def run_clock(url: BoardUrl, virtual_time: bool, yes: bool, what: str) -> Clock:
+    """The clock a run on `url` plays by, once `--virtual-time` and `--yes` are known to fit
+    it: simulated time drives only the simulator, and without a terminal nobody can answer
+    the confirmation of `what` (a move, the experiment)."""
+    import sys
+
+    from prctl.clock import MonotonicClock, VirtualClock
+    from prctl.errors import ConfigError
+
+    if virtual_time and url.scheme != "sim":
+        raise ConfigError(
+            f"simulated time drives only the simulator, not {url.scheme}://; drop "
+            "--virtual-time or use --board sim://",
+            key="--virtual-time",
+        )
+    if not yes and not sys.stdin.isatty():
+        raise ConfigError(
+            f"stdin is not a terminal, so {what} cannot be confirmed; pass --yes to start "
+            "it without asking",
+            key="--yes",
+        )
+    return VirtualClock() if virtual_time else MonotonicClock()
 
 
 def board_url(given: str | None, config: RigConfig) -> BoardUrl:

@@ -56,8 +56,6 @@ def run(
     """
     from prctl.boards.registry import open_board
     from prctl.cli.terminal import no_echo
-    from prctl.clock import MonotonicClock, VirtualClock
-    from prctl.errors import ConfigError
     from prctl.records.meta import planned_meta
     from prctl.records.summary import board_kind, plan_lines, summary_lines
     from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
@@ -72,19 +70,7 @@ def run(
     priority = options.rt_priority(rt_priority, no_rt, virtual_time=virtual_time)
     url = options.board_url(board, config)
     runs = options.runs_dir(runs_dir, config.name)
-    if virtual_time and url.scheme != "sim":
-        raise ConfigError(
-            f"simulated time drives only the simulator, not {url.scheme}://; drop "
-            "--virtual-time or use --board sim://",
-            key="--virtual-time",
-        )
-    if not yes and not sys.stdin.isatty():
-        raise ConfigError(
-            "stdin is not a terminal, so the move cannot be confirmed; pass --yes to start "
-            "it without asking",
-            key="--yes",
-        )
-    clock = VirtualClock() if virtual_time else MonotonicClock()
+    clock = options.run_clock(url, virtual_time, yes, "the move")
     abort = AbortRequest()
     view = LiveView(sys.stdout, interactive=sys.stdout.isatty())
 
