@@ -45,7 +45,9 @@ def test_a_move_runs_alone_and_is_recorded(service: Service) -> None:
     assert (last["status"], last["exit_code"], last["outputs_zeroed"]) == ("completed", 0, True)
     assert last["error_pu"] == m["error_pu"]
     assert last["summary"][0] == "completed"
-    assert len(samples(run_dir)["t_s"]) == m["timing"]["ticks"] == 121
+    # a real-time move: every planned tick ran or, a period late, was skipped (counted)
+    assert len(samples(run_dir)["t_s"]) == m["timing"]["ticks"]
+    assert m["timing"]["ticks"] + m["timing"]["skipped_periods"] == 121
     (record,) = service.call("runs", limit=1)["runs"]
     assert record["dir"] == str(run_dir)
     assert (record["status"], record["target"]) == ("completed", m["target"])

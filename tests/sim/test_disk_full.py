@@ -36,7 +36,10 @@ def test_a_disk_filled_mid_move_ends_the_record_failed_and_final(tmp_path: Path)
         )
         assert m["reason"].endswith("; the move ran to its end")
         assert m["outputs_zeroed"] is True
-        assert m["timing"]["ticks"] == m["timing"]["table_ticks"] + m["timing"]["settle_ticks"]
+        timing = m["timing"]
+        # every planned tick ran or, a period late, was skipped (counted)
+        planned = timing["table_ticks"] + timing["settle_ticks"]
+        assert timing["ticks"] + timing["skipped_periods"] == planned
         assert m["final"] is not None  # from the rows kept in memory
         assert f"failed: {m['reason']}" in out
         assert "outputs zeroed: yes" in out

@@ -136,7 +136,12 @@ def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
     (run_dir,) = tmp_path.iterdir()
     m = meta(run_dir)
     assert m["status"] == "completed" and m["outputs_zeroed"] is True
-    assert m["timing"]["ticks"] == m["timing"]["table_ticks"] + m["timing"]["settle_ticks"]
+    timing = m["timing"]
+    # every planned tick ran or, a period late, was skipped (counted)
+    assert (
+        timing["ticks"] + timing["skipped_periods"]
+        == timing["table_ticks"] + timing["settle_ticks"]
+    )
 
 
 def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
