@@ -7,6 +7,7 @@ the exit codes are defined here once, for the errors, the runner and the CLI ali
 
 from __future__ import annotations
 
+import json
 from enum import StrEnum
 
 # --- Exit codes: the one definition of what a `prctl` process returns ---------------
@@ -150,6 +151,17 @@ class RecordError(PrctlError, OSError):
 
 class MalformedReplyError(ServiceError):
     """A reply of the wrong shape: the client cannot tell what the service did (exit 1)."""
+
+
+class DuplicateKeyError(PrctlError, ValueError):
+    """A JSON object names a key twice: which value counts is ambiguous (`unique_json`)."""
+
+    exit_code = EXIT_BAD_INPUT
+
+    def __init__(self, key: str) -> None:
+        self.key = key
+        # JSON's own spelling: escapes any control character a hostile key carries
+        super().__init__(f"the key {json.dumps(key)} is given twice")
 
 
 class MoveCancelledError(PrctlError):

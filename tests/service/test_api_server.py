@@ -104,6 +104,9 @@ def test_requests_are_parsed_and_answered_in_order(server: tuple[str, Recorder])
         (b'{"op":"status","extra":1}', "extra"),
         (b"[1,2]", "request"),
         (b"\xff\xfe", "not JSON"),
+        # json keeps the last of a key given twice: this would be an abort
+        (b'{"op":"status","op":"abort"}', 'the key "op" is given twice; give each key once'),
+        (b'{"op":"move","x":"1","y":"1","move_time":{"s":1,"s":2}}', 'the key "s" is given'),
     ],
 )
 def test_bad_requests_get_an_error_reply(

@@ -99,6 +99,17 @@ def test_the_services_own_replies_pass(op: str, reply: dict[str, Any]) -> None:
         ("abort", line({}), "abort.aborting is missing"),
         ("abort", line({"aborting": "yes", "run_dir": None}), "abort.aborting is not true"),
         ("move", b'{"ok": false, "error": "busy"}', "move.message is missing"),
+        # a refusal that reads as an acknowledgement with json's last-key-wins
+        (
+            "abort",
+            b'{"ok": false, "error": "idle", "message": "no", "ok": true, "aborting": true}',
+            'abort is ambiguous (the key "ok" is given twice)',
+        ),
+        (
+            "move",
+            b'{"ok": true, "run_dir": "r", "x": [{"a": 1, "a": 2}]}',
+            'move is ambiguous (the key "a" is given twice)',
+        ),
     ],
 )
 def test_a_malformed_reply_names_its_fault(op: str, raw: bytes, said: str) -> None:

@@ -126,6 +126,10 @@ def deep(depth: int) -> str:
         ("[1, 2]", "is not a JSON object"),
         ('{"status": ', "is not readable JSON"),
         ('{"status": "completed", "rig": "prototype"}', "meta.json lacks target.x_m"),
+        (
+            '{"status": "running", "rig": "prototype", "status": "completed"}',
+            'meta.json is ambiguous (the key "status" is given twice)',
+        ),
     ],
 )
 @pytest.mark.parametrize("command", ["plot", "compare"])

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
 from prctl.errors import EXIT_ABORTED, EXIT_OK
-from prctl.records.schema import RunStatus, meta_from_json, meta_to_json, optional
+from prctl.records.schema import RunStatus, meta_from_json, meta_to_json, optional, parse_meta
 from tests.synthrun import MakeRun
 
 
@@ -48,3 +49,12 @@ def test_optional_is_none_only_where_the_key_is_absent() -> None:
     assert optional(lambda: meta["status"]) is RunStatus.FAILED
     with pytest.raises(TypeError):
         optional(lambda: meta["final"]["samples"])  # type: ignore[index]
+
+
+def test_a_key_given_twice_at_any_depth_is_not_a_record(make_run: MakeRun) -> None:
+    text = (make_run() / "meta.json").read_text()
+    assert parse_meta(text)["status"] is RunStatus.COMPLETED
+    nested = text.replace('"target": {', '"target": {"x_m": 1.0, ', 1)
+    assert nested != text
+    with pytest.raises(ValueError, match=re.escape('ambiguous (the key "x_m" is given twice)')):
+        parse_meta(nested)

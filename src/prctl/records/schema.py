@@ -14,7 +14,8 @@ from collections.abc import Callable
 from enum import StrEnum
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar, cast, get_args
 
-from prctl.errors import EXIT_ABORTED, EXIT_OK
+from prctl import unique_json
+from prctl.errors import EXIT_ABORTED, EXIT_OK, DuplicateKeyError
 
 T = TypeVar("T")
 
@@ -276,10 +277,12 @@ def _nesting(doc: object) -> int:
 def parse_meta(text: str, required: tuple[str, ...] = REQUIRED_KEYS) -> Meta:
     """The text of a `meta.json` as `Meta`; ValueError, one line, when it is not a record."""
     try:
-        doc = json.loads(text)
+        doc = unique_json.loads(text)
     except RecursionError:
         doc = None
         deep = True
+    except DuplicateKeyError as exc:
+        raise ValueError(f"meta.json is ambiguous ({exc})") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"meta.json is not readable JSON ({exc})") from None
     else:

@@ -2,7 +2,8 @@
 
 One request a line, at most `MAX_REQUEST` bytes and `MAX_DEPTH` levels of nesting (a
 request is flat; the JSON parser recurses per level, so a deep one is refused by a
-scan before it is parsed), validated with pydantic; one reply a line. Every reply
+scan before it is parsed), each key once (`{"op":"status","op":"abort"}` is neither),
+validated with pydantic; one reply a line. Every reply
 has `ok`; a refused request has `error` (a short code a program can act on:
 `prctl.errors.ApiErrorCode`, next to the exit codes) and `message` (one line for a
 person).
@@ -26,7 +27,8 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from prctl.errors import ApiErrorCode
+from prctl import unique_json
+from prctl.errors import ApiErrorCode, DuplicateKeyError
 from prctl.records.schema import Mode
 from prctl.units import MAX_LENGTH
 
@@ -109,7 +111,9 @@ def parse_request(line: bytes) -> Request:
     if too_deep(line):
         raise RequestError(ApiErrorCode.BAD_REQUEST, f"nested deeper than {MAX_DEPTH} levels")
     try:
-        data = json.loads(line)
+        data = unique_json.loads(line)
+    except DuplicateKeyError as exc:
+        raise RequestError(ApiErrorCode.BAD_REQUEST, f"{exc}; give each key once") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise RequestError(ApiErrorCode.BAD_REQUEST, f"not JSON: {exc}") from None
     try:

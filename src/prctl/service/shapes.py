@@ -1,20 +1,25 @@
 """The clients' checks of the service's replies: every field a client reads, typed first.
 
 A client must not trust a reply into a traceback: one of the wrong shape (not JSON, a
-list, a field missing or of the wrong type: a broken or other service on the socket)
-is `MalformedReplyError`, one line and exit 1, naming the field. Only what a client
+key given twice, a list, a field missing or of the wrong type: a broken or other service
+on the socket) is `MalformedReplyError`, one line and exit 1, naming the field. Only what a client
 reads is checked, so a service may add fields. Standard library only (the progress
 fields are looked up when a progress is there), so `prctl status` stays quick.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from typing import Any, NoReturn
 
-from prctl.errors import MalformedReplyError, ServiceRefusedError, printable
+from prctl import unique_json
+from prctl.errors import (
+    DuplicateKeyError,
+    MalformedReplyError,
+    ServiceRefusedError,
+    printable,
+)
 
 #: a reply line longer than this is not read on (the longest, `runs` of 1000, is ~0.5 MB)
 MAX_REPLY = 4 * 1024 * 1024
@@ -147,7 +152,9 @@ def _printable(value: Any) -> Any:
 def parse_reply(op: str, line: bytes) -> dict[str, Any]:
     """The reply line to request `op`, checked; a refusal raises `ServiceRefusedError`."""
     try:
-        reply = _printable(json.loads(line))
+        reply = _printable(unique_json.loads(line))
+    except DuplicateKeyError as exc:
+        _malformed(op, f"is ambiguous ({exc})")
     except (ValueError, RecursionError) as exc:
         why = "nests too deep" if isinstance(exc, RecursionError) else f"is not JSON ({exc})"
         _malformed(op, why)
