@@ -13,7 +13,8 @@ computes a number with hundreds of millions of digits (a hang), `10**3000000 in`
 traceback. Here the text is at most `MAX_LENGTH` characters and a power at most
 `MAX_POWER`, so reading one costs microseconds; pint is handed only single unit names
 that matched the grammar, and a unit expression's SI factor is cached. Results must be
-finite (`1e309 in` is refused).
+finite (`1e309 in` is refused). A name pint defines as a bare number (`pi`, `percent`,
+`ppm`) is refused too: `1 pi*m` would be 3.14 m.
 
 pint's registry takes most of a second to build, so it is made on first use: `prctl
 --help` never pays for it. Inside prctl every number is SI; a unit is never guessed.
@@ -170,9 +171,26 @@ def _si_factor(factors: Factors) -> tuple[float, object]:
         if ureg.Quantity(0.0, named).to_base_units().magnitude != 0:
             # degC, degF: an offset scale is not a factor, and cannot be multiplied
             raise GrammarError(f"{name!r} is an offset scale; use kelvin or delta_{name}")
+        number = _pure_number(ureg, named)
+        if number is not None:
+            raise GrammarError(
+                f"{name!r} is the number {number:g}, not a unit (fold it into the number)"
+            )
         unit = unit * named**power
     base = ureg.Quantity(1.0, unit).to_base_units()
     return float(base.magnitude), base.dimensionality
+
+
+def _pure_number(ureg: pint.UnitRegistry[float], unit: pint.Unit) -> float | None:
+    """The factor of a unit that is only a number (`pi`, `percent`, `ppm`), else None.
+
+    pint defines such names as dimensionless with a factor, so `1 pi*m` would be 3.14 m.
+    Angles stay: they reduce to radians, not to nothing, and `dimensionless` is 1.
+    """
+    root = ureg.Quantity(1.0, unit).to_root_units()
+    if root.unitless and root.magnitude != 1:
+        return float(root.magnitude)
+    return None
 
 
 def _target(unit: str) -> tuple[float, object]:

@@ -97,6 +97,17 @@ def test_config_units_convert_to_si_and_back() -> None:
         ("1 __class__", "unexpected '_'"),
         ("1 furlongz", "unknown unit 'furlongz'"),
         ("1 degC", "'degC' is an offset scale"),
+        # names pint defines as bare numbers: `1 pi*m` would be 3.14 m
+        ("1 pi*m", "'pi' is the number 3.14159, not a unit"),
+        ("1 π*m", "'π' is the number 3.14159, not a unit"),
+        ("1 m*kpi", "'kpi' is the number 3141.59, not a unit"),
+        ("1 percent*m", "'percent' is the number 0.01, not a unit"),
+        ("1 ppm*m", "'ppm' is the number 1e-06, not a unit"),
+        ("1 m/permille", "'permille' is the number 0.001, not a unit"),
+        ("1 eulers_number*m", "'eulers_number' is the number 2.71828"),
+        ("1 avogadro_number*m", "'avogadro_number' is the number 6.02214e\\+23"),
+        ("1 dozen*m", "unknown unit 'dozen'"),
+        ("1 gross*m", "unknown unit 'gross'"),
         ("1 s", "wrong dimension"),
         ("1 m**-1*m", "wrong dimension"),
     ],
@@ -108,6 +119,27 @@ def test_anything_else_is_one_config_error_line(text: str, reason: str) -> None:
     assert message.startswith("--x: ")
     assert "\n" not in message
     assert len(message) < 300
+
+
+@pytest.mark.parametrize("text", ["50 percent", "3 pi", "1e6 ppm"])
+def test_a_number_in_disguise_is_refused_where_a_bare_number_is_read(text: str) -> None:
+    with pytest.raises(ConfigError, match=r"gear_ratio: .* is the number .*, not a unit"):
+        to_si(text, "dimensionless", key="gear_ratio")
+
+
+@pytest.mark.parametrize(
+    ("text", "si", "unit"),
+    [
+        ("90 deg", math.pi / 2, "rad"),
+        ("1 rad", 1.0, "rad"),
+        ("1 turn", 2 * math.pi, "rad"),
+        ("60 rpm", 2 * math.pi, "rad/s"),
+        ("2 dimensionless", 2.0, "dimensionless"),
+    ],
+)
+def test_angles_and_dimensionless_itself_are_units(text: str, si: float, unit: str) -> None:
+    """pint counts an angle dimensionless too, but it reduces to radians, not to a number."""
+    assert to_si(text, unit) == pytest.approx(si, rel=1e-12)
 
 
 def test_a_toml_number_without_a_unit_is_refused_where_a_unit_is_needed() -> None:
