@@ -20,6 +20,7 @@ from prctl.figures.joints import joints_figure
 from prctl.figures.loopback import loopback_figure
 from prctl.figures.path import path_figure
 from prctl.figures.render import render_run, run_figures
+from prctl.figures.summary import summary_rows
 from prctl.figures.timing import timing_figure
 from prctl.records.reader import FloatArray, RunRecord, load_run
 from tests.synthrun import OVERRUN_TICKS, MakeRun
@@ -263,6 +264,54 @@ def test_index_embeds_every_png_and_the_summary(record: RunRecord) -> None:
     assert not re.search(r"(src|href)=\"(https?:|//|/|[a-z]+\.png)", html)
     assert "<link" not in html
     assert "<script" not in html
+
+
+def test_the_summary_rows_in_their_order(record: RunRecord) -> None:
+    """Every fixed row, in the order an operator reads them, then the other scalars."""
+    record.meta["problems"] = ["retried a write"]
+    record.meta["mode"] = "pid"
+    start = record.meta["start"]
+    record.meta["planned"] = {
+        "theta_rad": start["theta_rad"],
+        "xoa_m": start["xoa_m"],
+        "move_time_s": 3.6,
+        "table_ticks": 361,
+        "table_clipped": {"theta": 0, "xoa": 0},
+    }
+    record.meta["timing"]["skipped_periods"] = 1
+    record.meta["times"] = {"started": "2026-12-15T07:00:51Z", "ended": None}
+    assert [label for label, _ in summary_rows(record)] == [
+        "status",
+        "reason",
+        "problems",
+        "rig",
+        "board",
+        "mode",
+        "outputs zeroed",
+        "target x",
+        "target y",
+        "start θ",
+        "start xoa",
+        "planned θ",
+        "planned xoa",
+        "final θ",
+        "final xoa",
+        "picture point error x, of target x",
+        "picture point error y, of target y",
+        "period",
+        "ticks",
+        "lateness p50",
+        "lateness p99",
+        "lateness max",
+        "overruns",
+        "skipped periods",
+        "started",
+        "prctl version",
+        "operator",
+    ]
+    shown = dict(summary_rows(record))
+    assert shown["planned θ"] == shown["start θ"] == "0.01 rad (0.573°)"
+    assert (shown["status"], shown["mode"], shown["skipped periods"]) == ("completed", "pid", "1")
 
 
 def test_index_lengths_in_the_operators_unit(record: RunRecord, tmp_path: Path) -> None:

@@ -12,8 +12,9 @@ from html import escape
 from pathlib import Path
 
 from prctl.atomic import write_text_atomic
-from prctl.figures.summary import DEFAULT_LENGTH_UNIT, summary_rows
+from prctl.figures.summary import summary_rows
 from prctl.records.reader import RunRecord
+from prctl.units import DEFAULT_LENGTH_UNIT
 
 CSS = """
 body { font-family: sans-serif; margin: 2em; color: #222; }

@@ -12,9 +12,9 @@ from prctl.figures.index import write_index
 from prctl.figures.joints import joints_figure
 from prctl.figures.loopback import loopback_figure
 from prctl.figures.path import path_figure
-from prctl.figures.summary import DEFAULT_LENGTH_UNIT
 from prctl.figures.timing import timing_figure
 from prctl.records.reader import RunRecord, record_rig
+from prctl.units import DEFAULT_LENGTH_UNIT
 
 #: where `prctl plot` puts the figures inside the run directory by default
 DEFAULT_DIR = "figures"

@@ -11,26 +11,57 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from functools import partial
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from prctl.records.reader import RunRecord
 from prctl.records.schema import Meta, optional
-from prctl.units import shown_length
+from prctl.units import DEFAULT_LENGTH_UNIT, shown_length
 
 Read = Callable[[Meta], object]
 Show = Callable[[Any], str]
+Row = tuple[str, Read, Show]
+Joint = Literal["theta_rad", "xoa_m"]
+Stage = Literal["start", "planned", "final"]
+#: the top-level values shown first (the rest are listed after the rows)
+TopKey = Literal["status", "reason", "problems", "rig", "board", "mode", "outputs_zeroed"]
+TimingKey = Literal[
+    "period_s",
+    "ticks",
+    "lateness_p50_s",
+    "lateness_p99_s",
+    "lateness_max_s",
+    "overruns",
+    "skipped_periods",
+]
 
-#: the length unit of the report unless the operator names another (bare lengths' unit)
-DEFAULT_LENGTH_UNIT = "in"
 MS_PER_S = 1e3
+#: the rows' keys in the order shown (the literals are the one list: mypy checks each read)
+TOP: tuple[TopKey, ...] = get_args(TopKey)
+STAGES: tuple[Stage, ...] = get_args(Stage)
+TIMING: tuple[TimingKey, ...] = get_args(TimingKey)
+#: the top-level scalars the fixed rows show (the rest are listed after them)
+SHOWN = frozenset(TOP)
 
 
-def _final(joint: Literal["theta_rad", "xoa_m"]) -> Read:
+def _label(key: str) -> str:
+    """A meta key as a row's label: `lateness_p50_s` is "lateness p50"."""
+    return key.removesuffix("_s").replace("_", " ")
+
+
+def _top(key: TopKey) -> Read:
+    return lambda meta: meta[key]
+
+
+def _joint(stage: Stage, joint: Joint) -> Read:
     def read(meta: Meta) -> object:
-        final = meta["final"]
-        return None if final is None else final[joint]
+        pose = meta[stage]
+        return None if pose is None else pose[joint]
 
     return read
+
+
+def _timing(key: TimingKey) -> Read:
+    return lambda meta: meta["timing"][key]
 
 
 def _text(value: Any) -> str:
@@ -62,41 +93,29 @@ def _length_in(unit: str) -> Show:
     return show
 
 
-def _rows(length: Show) -> tuple[tuple[str, Read, Show], ...]:
-    """(label, how to read the value, how to show it): typed reads, so mypy follows a
-    renamed meta key here too."""
-    return (
-        ("status", lambda m: m["status"].value, _text),
-        ("reason", lambda m: m["reason"], _text),
-        ("problems", lambda m: m["problems"], _text),
-        ("rig", lambda m: m["rig"], _text),
-        ("board", lambda m: m["board"], _text),
-        ("mode", lambda m: m["mode"], _text),
-        ("outputs zeroed", lambda m: m["outputs_zeroed"], _text),
+def _rows(length: Show) -> list[Row]:
+    """(label, how to read the value, how to show it): typed reads (the keys are
+    literals), so mypy follows a renamed meta key here too."""
+    joints: tuple[tuple[str, Joint, Show], ...] = (
+        ("θ", "theta_rad", _angle),
+        ("xoa", "xoa_m", length),
+    )
+    return [
+        *((_label(key), _top(key), _text) for key in TOP),
         ("target x", lambda m: m["target"]["x_m"], length),
         ("target y", lambda m: m["target"]["y_m"], length),
-        ("start θ", lambda m: m["start"]["theta_rad"], _angle),
-        ("start xoa", lambda m: m["start"]["xoa_m"], length),
-        ("planned θ", lambda m: m["planned"]["theta_rad"], _angle),
-        ("planned xoa", lambda m: m["planned"]["xoa_m"], length),
-        ("final θ", _final("theta_rad"), _angle),
-        ("final xoa", _final("xoa_m"), length),
+        *(
+            (f"{stage} {name}", _joint(stage, joint), show)
+            for stage in STAGES
+            for name, joint, show in joints
+        ),
         ("picture point error x, of target x", lambda m: m["error_pu"]["x"], _percent),
         ("picture point error y, of target y", lambda m: m["error_pu"]["y"], _percent),
-        ("period", lambda m: m["timing"]["period_s"], _ms),
-        ("ticks", lambda m: m["timing"]["ticks"], _text),
-        ("lateness p50", lambda m: m["timing"]["lateness_p50_s"], _ms),
-        ("lateness p99", lambda m: m["timing"]["lateness_p99_s"], _ms),
-        ("lateness max", lambda m: m["timing"]["lateness_max_s"], _ms),
-        ("overruns", lambda m: m["timing"]["overruns"], _text),
-        ("skipped periods", lambda m: m["timing"]["skipped_periods"], _text),
+        # a key in seconds ends in `_s`: shown in ms; the others are counts
+        *((_label(key), _timing(key), _ms if key.endswith("_s") else _text) for key in TIMING),
         ("started", lambda m: m["times"]["started"], _text),
         ("prctl version", lambda m: m["software"]["prctl"], _text),
-    )
-
-
-#: the top-level scalars the fixed rows show (the rest are listed after them)
-SHOWN = frozenset({"status", "reason", "rig", "board", "mode", "outputs_zeroed"})
+    ]
 
 
 def format_value(value: Any, unit: str = "") -> str:
