@@ -10,8 +10,9 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from types import TracebackType
-from typing import Protocol, Self, TypeVar
+from typing import Protocol, TypeVar
 
+from prctl.closing import Closing
 from prctl.errors import BoardError
 
 #: Volts on A/D channels 0..3 (0: theta command loop-back, 1: theta pot,
@@ -119,7 +120,7 @@ def zero_with_retries(zero: Callable[[], object], attempts: int, catching: type[
     return None
 
 
-class BoardBase:
+class BoardBase(Closing):
     """Shared behaviour for backends: close zeroes first, once; a context manager.
 
     Subclasses override `zero` and `_release`, and call `_ensure_open` at the top of
@@ -146,14 +147,3 @@ class BoardBase:
         finally:
             self._closed = True
             self._release()
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

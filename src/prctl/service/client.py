@@ -1,7 +1,7 @@
 """The clients' side of the API: one connection, a request a line, errors as exceptions.
 
-Imports only the standard library, `prctl.errors` and the replies' checks, so `prctl
-status` stays quick.
+Imports only the standard library, `prctl.errors`, `prctl.closing` and the replies' checks,
+so `prctl status` stays quick.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ import json
 import socket
 import time
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
+from prctl.closing import Closing
 from prctl.errors import MalformedReplyError, ServiceUnavailableError
 from prctl.service.shapes import MAX_REPLY, parse_reply
 
@@ -36,7 +36,7 @@ def rig_socket(rig: str) -> Path:
     return SOCKET_DIR / f"{rig_instance(rig)}.sock"
 
 
-class ServiceClient:
+class ServiceClient(Closing):
     """A connection to the service on `path`; `call` sends a request, returns the reply."""
 
     def __init__(
@@ -92,17 +92,6 @@ class ServiceClient:
 
     def close(self) -> None:
         self._sock.close()
-
-    def __enter__(self) -> ServiceClient:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     def _gone(self, exc: OSError) -> ServiceUnavailableError:
         what = "no answer in time" if isinstance(exc, TimeoutError) else str(exc)
