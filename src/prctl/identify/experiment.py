@@ -17,7 +17,7 @@ from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.identify.excitation import Axis, Excitation, breakaway_dac, design
 from prctl.plan.inverse_model import AxisCommand, CommandTable, FloatArray
-from prctl.plan.planner import Trajectory, backward_differences, tip
+from prctl.plan.planner import Trajectory, tip
 from prctl.plant.dynamics import Drives
 from prctl.plant.playback import simulate_dac
 from prctl.records.schema import IdentifyMeta
@@ -44,26 +44,17 @@ def excitation_table(rig: RigConfig, start: StartPose, excitation: Excitation) -
     period = rig.control.period
     predicted = simulate_dac(rig, start.pose, excitation.dac_theta, excitation.dac_xoa)
     theta, xoa = predicted.theta[:-1], predicted.xoa[:-1]
-    theta_v, theta_a = backward_differences(theta, period)
-    xoa_v, xoa_a = backward_differences(xoa, period)
-    x_tip, y_tip = tip(rig.geometry, theta, xoa)
-    trajectory = Trajectory(
-        t=predicted.t[:-1],
-        theta=theta,
-        xoa=xoa,
-        theta_v=theta_v,
-        theta_a=theta_a,
-        xoa_v=xoa_v,
-        xoa_a=xoa_a,
-        x_sp=x_tip,
-        y_sp=y_tip,
+    path = Trajectory.differenced(
+        predicted.t[:-1], theta, xoa, tip(rig.geometry, theta, xoa), period
     )
     drives = Drives.of(rig)
     amp = rig.daq.amp_gain
     return CommandTable(
-        trajectory=trajectory,
-        theta=_axis_command(excitation.dac_theta, theta_v, theta_a, drives.theta.gearing, amp),
-        xoa=_axis_command(excitation.dac_xoa, xoa_v, xoa_a, drives.xoa.gearing, amp),
+        trajectory=path,
+        theta=_axis_command(
+            excitation.dac_theta, path.theta_v, path.theta_a, drives.theta.gearing, amp
+        ),
+        xoa=_axis_command(excitation.dac_xoa, path.xoa_v, path.xoa_a, drives.xoa.gearing, amp),
     )
 
 

@@ -45,6 +45,22 @@ class Trajectory:
     def ticks(self) -> int:
         return len(self.t)
 
+    @classmethod
+    def differenced(
+        cls,
+        t: FloatArray,
+        theta: FloatArray,
+        xoa: FloatArray,
+        picture: tuple[FloatArray, FloatArray],
+        period: float,
+    ) -> Trajectory:
+        """Joint set points with the thesis's backward-difference derivatives (what
+        TRQJOHN.C played), and the picture point's path (`x_sp`, `y_sp`)."""
+        theta_v, theta_a = backward_differences(theta, period)
+        xoa_v, xoa_a = backward_differences(xoa, period)
+        x_sp, y_sp = picture
+        return cls(t, theta, xoa, theta_v, theta_a, xoa_v, xoa_a, x_sp, y_sp)
+
 
 def tip(
     geometry: Geometry, theta: FloatArray | float, xoa: FloatArray | float
@@ -109,18 +125,16 @@ def plan_move(
     _check_travel("theta", theta, t, theta_travel, "rad")
     _check_travel("xoa", xoa, t, xoa_travel, "m")
     if derivatives == "backward":
-        theta_v, theta_a = backward_differences(theta, period)
-        xoa_v, xoa_a = backward_differences(xoa, period)
-    else:
-        s_d = (6.0 * tau - 6.0 * tau**2) / move_time
-        s_dd = (6.0 - 12.0 * tau) / move_time**2
-        u_d = s_d * dy / l1
-        u_dd = s_dd * dy / l1
-        c = np.cos(theta)
-        theta_v = u_d / c
-        theta_a = u_dd / c + u * u_d**2 / c**3
-        xoa_v = s_d * dx + l1 * np.sin(theta) * theta_v
-        xoa_a = s_dd * dx + l1 * (np.cos(theta) * theta_v**2 + np.sin(theta) * theta_a)
+        return Trajectory.differenced(t, theta, xoa, (x_sp, y_sp), period)
+    s_d = (6.0 * tau - 6.0 * tau**2) / move_time
+    s_dd = (6.0 - 12.0 * tau) / move_time**2
+    u_d = s_d * dy / l1
+    u_dd = s_dd * dy / l1
+    c = np.cos(theta)
+    theta_v = u_d / c
+    theta_a = u_dd / c + u * u_d**2 / c**3
+    xoa_v = s_d * dx + l1 * np.sin(theta) * theta_v
+    xoa_a = s_dd * dx + l1 * (np.cos(theta) * theta_v**2 + np.sin(theta) * theta_a)
     return Trajectory(
         t=t,
         theta=theta,
