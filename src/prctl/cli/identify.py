@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import sys
-from contextlib import ExitStack
 from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -11,13 +9,26 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from prctl.cli import options
+from prctl.cli.moving import (
+    BoardOption,
+    Moving,
+    NoRtOption,
+    RtPriorityOption,
+    RunsDirOption,
+    VirtualTimeOption,
+    YesOption,
+    check_moving,
+    move_rig,
+)
 
 if TYPE_CHECKING:
+    from prctl.boards.base import Board
     from prctl.config import RigConfig
     from prctl.identify.excitation import Axis
     from prctl.identify.fit import AxisFit
     from prctl.records.reader import RunRecord
-    from prctl.runner import PlannedMove
+    from prctl.runner import AbortRequest, MoveOptions, PlannedMove, RunResult
+    from prctl.runner.progress import ProgressCallback
 
 AXIS_CHOICES: dict[str, tuple[Axis, ...]] = {
     "theta": ("theta",),
@@ -34,20 +45,13 @@ def identify(
             "--write", help="the rig TOML to write with the identified values", metavar="PATH"
         ),
     ],
-    board: Annotated[
-        str | None, typer.Option("--board", help="board URL (default: the rig's board)")
-    ] = None,
+    board: BoardOption = None,
     axis: Annotated[str, typer.Option("--axis", help="theta, xoa or both")] = "both",
-    yes: Annotated[
-        bool, typer.Option("--yes", help="start without asking for confirmation")
-    ] = False,
-    virtual_time: Annotated[
-        bool,
-        typer.Option("--virtual-time", help="simulated time, as fast as it runs (sim:// only)"),
-    ] = False,
-    runs_dir: Annotated[
-        str, typer.Option("--runs-dir", help="where run directories are made", metavar="PATH")
-    ] = "runs",
+    yes: YesOption = False,
+    virtual_time: VirtualTimeOption = False,
+    runs_dir: RunsDirOption = "runs",
+    rt_priority: RtPriorityOption = None,
+    no_rt: NoRtOption = False,
     from_runs: Annotated[
         list[Path] | None,
         typer.Option(
@@ -69,61 +73,38 @@ def identify(
     if from_runs:
         records = [load_run(path) for path in from_runs]
     else:
-        record = _experiment(config, axes, board, yes, virtual_time, runs_dir)
-        records = [record]
+        moving = check_moving(
+            config,
+            board=board,
+            runs_dir=runs_dir,
+            yes=yes,
+            virtual_time=virtual_time,
+            rt_priority=rt_priority,
+            no_rt=no_rt,
+            what="the experiment",
+        )
+        records = [_experiment(moving, axes)]
     _fit_and_write(config, records, axes, target)
 
 
-def _experiment(
-    config: RigConfig,
-    axes: tuple[Axis, ...],
-    board: str | None,
-    yes: bool,
-    virtual_time: bool,
-    runs_dir: str,
-) -> RunRecord:
+def _experiment(moving: Moving, axes: tuple[Axis, ...]) -> RunRecord:
     """Run the experiment as `prctl run` runs a move; exits unless it completed."""
-    from prctl.boards.registry import open_board
-    from prctl.cli.run import _ask, _close
     from prctl.identify.experiment import run_experiment
     from prctl.records.reader import load_run
-    from prctl.records.summary import summary_lines
-    from prctl.runner import AbortRequest, MoveOptions, abort_on_signals
-    from prctl.runner.view import LiveView
 
-    url = options.board_url(board, config)
-    runs = options.runs_dir(runs_dir, config.name)
-    clock = options.run_clock(url, virtual_time, yes, "the experiment")
-    abort = AbortRequest()
-    view = LiveView(sys.stdout, interactive=sys.stdout.isatty())
-    with ExitStack() as during_run:
+    def play(
+        device: Board, settings: MoveOptions, abort: AbortRequest, view: ProgressCallback
+    ) -> RunResult:
+        return run_experiment(
+            moving.config, device, moving.clock, axes, settings, abort=abort, progress=view
+        )
 
-        def confirm(planned: PlannedMove) -> bool:
-            typer.echo(_plan_text(planned, axes))
-            if not yes and not _ask("start the experiment?"):
-                return False
-            during_run.enter_context(abort_on_signals(abort))
-            return True
-
-        typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
-        during_run.enter_context(view)
-        device = open_board(url, config, clock)
-        try:
-            run_options = MoveOptions(
-                runs_dir=runs,
-                board_url=url.text,
-                confirm=confirm,
-                helper_threads=(view.native_id,),
-            )
-            result = run_experiment(
-                config, device, clock, axes, run_options, abort=abort, progress=view.update
-            )
-        finally:
-            closing = _close(device)
-    if closing is not None:
-        typer.echo(f"warning: closing the board failed: {closing}", err=True)
-    for line in summary_lines(result.meta):
-        typer.echo(line)
+    result = move_rig(
+        moving,
+        play,
+        describe=lambda planned: [_plan_text(planned, axes)],
+        question="start the experiment?",
+    )
     typer.echo(str(result.run_dir))
     if result.exit_code != 0:
         typer.echo("the experiment did not complete: nothing fitted, no rig file written", err=True)

@@ -2,44 +2,42 @@
 
 from __future__ import annotations
 
-import sys
-from contextlib import ExitStack
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from prctl.cli import options
+from prctl.cli.moving import (
+    BoardOption,
+    NoRtOption,
+    RtPriorityOption,
+    RunsDirOption,
+    VirtualTimeOption,
+    YesOption,
+    check_moving,
+    move_rig,
+)
 
 if TYPE_CHECKING:
     from prctl.boards.base import Board
-    from prctl.runner import PlannedMove
+    from prctl.runner import AbortRequest, MoveOptions, PlannedMove, RunResult
+    from prctl.runner.progress import ProgressCallback
 
 
 def run(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
     x: Annotated[str | None, typer.Option("--x", help=options.X_HELP)] = None,
     y: Annotated[str | None, typer.Option("--y", help=options.Y_HELP)] = None,
-    board: Annotated[
-        str | None, typer.Option("--board", help="board URL (default: the rig's board)")
-    ] = None,
-    yes: Annotated[
-        bool, typer.Option("--yes", help="start without asking for confirmation")
-    ] = False,
-    virtual_time: Annotated[
-        bool,
-        typer.Option("--virtual-time", help="simulated time, as fast as it runs (sim:// only)"),
-    ] = False,
-    runs_dir: Annotated[
-        str, typer.Option("--runs-dir", help="where run directories are made", metavar="PATH")
-    ] = "runs",
+    board: BoardOption = None,
+    yes: YesOption = False,
+    virtual_time: VirtualTimeOption = False,
+    runs_dir: RunsDirOption = "runs",
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
-    rt_priority: Annotated[
-        int | None, typer.Option("--rt-priority", help=options.RT_PRIORITY_HELP)
-    ] = None,
-    no_rt: Annotated[bool, typer.Option("--no-rt", help=options.NO_RT_HELP)] = False,
+    rt_priority: RtPriorityOption = None,
+    no_rt: NoRtOption = False,
     move_time: Annotated[
         str | None,
         typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
@@ -54,12 +52,9 @@ def run(
     Exit 0 done; 1 aborted or failed (outputs zeroed, record kept); 2 bad input or the
     move declined at the prompt, nothing moved; 130 Ctrl-C during the move.
     """
-    from prctl.boards.registry import open_board
-    from prctl.cli.terminal import no_echo
     from prctl.records.meta import planned_meta
-    from prctl.records.summary import board_kind, plan_lines, summary_lines
-    from prctl.runner import AbortRequest, MoveOptions, Target, abort_on_signals, run_move
-    from prctl.runner.view import LiveView
+    from prctl.records.summary import board_kind, plan_lines
+    from prctl.runner import Target, run_move
 
     # Everything is checked before the board is opened: a refusal touches nothing.
     config = options.rig(rig)
@@ -67,55 +62,40 @@ def run(
     target = Target(point.x_m, point.y_m, point.x, point.y)
     duration = None if move_time is None else options.move_time(move_time)
     chosen_mode = options.mode(mode)
-    priority = options.rt_priority(rt_priority, no_rt, virtual_time=virtual_time)
-    url = options.board_url(board, config)
-    runs = options.runs_dir(runs_dir, config.name)
-    clock = options.run_clock(url, virtual_time, yes, "the move")
-    abort = AbortRequest()
-    view = LiveView(sys.stdout, interactive=sys.stdout.isatty())
+    moving = check_moving(
+        config,
+        board=board,
+        runs_dir=runs_dir,
+        yes=yes,
+        virtual_time=virtual_time,
+        rt_priority=rt_priority,
+        no_rt=no_rt,
+        what="the move",
+    )
+    url = moving.url.text
 
-    with ExitStack() as during_move:
+    def describe(planned: PlannedMove) -> list[str]:
+        start, plan = planned.start.as_meta(), planned_meta(planned.table)
+        return [
+            f"board: {url} ({board_kind(url)})",
+            point.describe(),
+            *plan_lines(start, plan, planned.mode, point.unit),
+        ]
 
-        def confirm(planned: PlannedMove) -> bool:
-            typer.echo(f"board: {url.text} ({board_kind(url.text)})")
-            typer.echo(point.describe())
-            start, plan = planned.start.as_meta(), planned_meta(planned.table)
-            for line in plan_lines(start, plan, planned.mode, point.unit):
-                typer.echo(line)
-            question = f"start the move on the {_board_named(url.text)} to {point.typed()}?"
-            if not yes and not _ask(question):
-                return False
-            # From here on SIGINT and SIGTERM stop the loop at a tick boundary, and keys
-            # typed meanwhile are not echoed into the view.
-            during_move.enter_context(abort_on_signals(abort))
-            during_move.enter_context(no_echo(sys.stdin))
-            return True
+    def play(
+        device: Board, settings: MoveOptions, abort: AbortRequest, view: ProgressCallback
+    ) -> RunResult:
+        return run_move(config, device, moving.clock, target, settings, abort=abort, progress=view)
 
-        during_move.enter_context(view)
-        device = open_board(url, config, clock)
-        # only once the board is open: a board that cannot be opened is refused first
-        typer.echo(f"measuring the start pose ({config.control.start_samples} samples) ...")
-        try:
-            move_options = MoveOptions(
-                mode=chosen_mode,
-                move_time=duration,
-                rt_priority=priority,
-                runs_dir=runs,
-                board_url=url.text,
-                confirm=confirm,
-                helper_threads=(view.native_id,),
-            )
-            result = run_move(
-                config, device, clock, target, move_options, abort=abort, progress=view.update
-            )
-        finally:
-            closing = _close(device)
-    if closing is not None:
-        # The move's record already says whether its final 0 V write returned.
-        typer.echo(f"warning: closing the board failed: {closing}", err=True)
-    typer.echo(point.describe())
-    for line in summary_lines(result.meta):
-        typer.echo(line)
+    result = move_rig(
+        moving,
+        play,
+        describe=describe,
+        question=f"start the move on the {_board_named(url)} to {point.typed()}?",
+        mode=chosen_mode,
+        move_time=duration,
+        heading=(point.describe(),),
+    )
     if plot:
         from prctl.units import typed_length_unit
 
@@ -131,26 +111,6 @@ def _board_named(url: str) -> str:
     if url.startswith("sim:"):
         return "simulated board"
     return typer.style(f"{board_kind(url)} ({url})", fg="red", bold=True)
-
-
-def _ask(question: str) -> bool:
-    """A yes/no prompt; Ctrl-C or end of input is a no (declined: exit 2, nothing moved)."""
-    try:
-        return typer.confirm(question, default=False)
-    except typer.Abort:
-        typer.echo()
-        return False
-
-
-def _close(device: Board) -> str | None:
-    """Close the board (which zeroes it again); the error, if it fails, as a line."""
-    from prctl.errors import BoardError
-
-    try:
-        device.close()
-    except BoardError as exc:
-        return str(exc)
-    return None
 
 
 def _plot(run_dir: Path, length_unit: str) -> None:

@@ -13,13 +13,12 @@ from typing import Annotated
 import typer
 
 from prctl.cli import options
+from prctl.cli.moving import BoardOption, NoRtOption, RtPriorityOption
 
 
 def serve(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
-    board: Annotated[
-        str | None, typer.Option("--board", help="board URL (default: the rig's board)")
-    ] = None,
+    board: BoardOption = None,
     socket_path: Annotated[
         Path | None,
         typer.Option(
@@ -30,15 +29,12 @@ def serve(
     runs_dir: Annotated[
         Path, typer.Option("--runs-dir", help="where run directories are made")
     ] = Path("runs"),
-    rt_priority: Annotated[
-        int | None, typer.Option("--rt-priority", help=options.RT_PRIORITY_HELP)
-    ] = None,
-    no_rt: Annotated[bool, typer.Option("--no-rt", help=options.NO_RT_HELP)] = False,
+    rt_priority: RtPriorityOption = None,
+    no_rt: NoRtOption = False,
 ) -> None:
     """Serve the rig: moves, status, abort, zero and runs over a Unix socket (docs/design.md §9)."""
     import logging
 
-    from prctl.boards.registry import parse_board_url
     from prctl.records.writer import check_runs_dir
     from prctl.service.client import rig_socket
     from prctl.service.controller import MoveSettings
@@ -47,7 +43,7 @@ def serve(
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     config = options.rig(rig)
     priority = options.rt_priority(rt_priority, no_rt)
-    url = parse_board_url(board or config.board)
+    url = options.board_url(board, config)
     check_runs_dir(runs_dir, config.name)
     run_service(
         config,
