@@ -8,18 +8,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from prctl.cli import options
-from prctl.cli.moving import (
-    BoardOption,
-    Moving,
-    NoRtOption,
-    RtPriorityOption,
-    RunsDirOption,
-    VirtualTimeOption,
-    YesOption,
-    check_moving,
-    move_rig,
-)
+from prctl.cli import moving, options
 
 if TYPE_CHECKING:
     from prctl.boards.base import Board
@@ -45,13 +34,13 @@ def identify(
             "--write", help="the rig TOML to write with the identified values", metavar="PATH"
         ),
     ],
-    board: BoardOption = None,
+    board: moving.BoardOption = None,
     axis: Annotated[str, typer.Option("--axis", help="theta, xoa or both")] = "both",
-    yes: YesOption = False,
-    virtual_time: VirtualTimeOption = False,
-    runs_dir: RunsDirOption = "runs",
-    rt_priority: RtPriorityOption = None,
-    no_rt: NoRtOption = False,
+    yes: moving.YesOption = False,
+    virtual_time: moving.VirtualTimeOption = False,
+    runs_dir: moving.RunsDirOption = "runs",
+    rt_priority: moving.RtPriorityOption = None,
+    no_rt: moving.NoRtOption = False,
     from_runs: Annotated[
         list[Path] | None,
         typer.Option(
@@ -73,21 +62,14 @@ def identify(
     if from_runs:
         records = [load_run(path) for path in from_runs]
     else:
-        moving = check_moving(
-            config,
-            board=board,
-            runs_dir=runs_dir,
-            yes=yes,
-            virtual_time=virtual_time,
-            rt_priority=rt_priority,
-            no_rt=no_rt,
-            what="the experiment",
+        setup = moving.check(
+            config, "the experiment", board, runs_dir, yes, virtual_time, rt_priority, no_rt
         )
-        records = [_experiment(moving, axes)]
+        records = [_experiment(setup, axes)]
     _fit_and_write(config, records, axes, target)
 
 
-def _experiment(moving: Moving, axes: tuple[Axis, ...]) -> RunRecord:
+def _experiment(setup: moving.RunSetup, axes: tuple[Axis, ...]) -> RunRecord:
     """Run the experiment as `prctl run` runs a move; exits unless it completed."""
     from prctl.identify.experiment import run_experiment
     from prctl.records.reader import load_run
@@ -96,11 +78,11 @@ def _experiment(moving: Moving, axes: tuple[Axis, ...]) -> RunRecord:
         device: Board, settings: MoveOptions, abort: AbortRequest, view: ProgressCallback
     ) -> RunResult:
         return run_experiment(
-            moving.config, device, moving.clock, axes, settings, abort=abort, progress=view
+            setup.config, device, setup.clock, axes, settings, abort=abort, progress=view
         )
 
-    result = move_rig(
-        moving,
+    result = moving.move_rig(
+        setup,
         play,
         describe=lambda planned: [_plan_text(planned, axes)],
         question="start the experiment?",

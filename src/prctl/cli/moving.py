@@ -50,7 +50,7 @@ NoRtOption = Annotated[bool, typer.Option("--no-rt", help=options.NO_RT_HELP)]
 
 
 @dataclass(frozen=True)
-class Moving:
+class RunSetup:
     """The options a run that moves the rig shares, checked before the board is opened."""
 
     config: RigConfig
@@ -61,28 +61,28 @@ class Moving:
     yes: bool
 
 
-def check_moving(
+def check(
     config: RigConfig,
-    *,
+    what: str,
     board: str | None,
     runs_dir: str,
     yes: bool,
     virtual_time: bool,
     rt_priority: int | None,
     no_rt: bool,
-    what: str,
-) -> Moving:
-    """The shared options, each refused in one line before anything is touched; `what` is
-    the run as the refusal of an unconfirmable one names it (the move, the experiment)."""
+) -> RunSetup:
+    """The shared options, in the commands' order, each refused in one line before anything
+    is touched; `what` is the run as the refusal of an unconfirmable one names it (the
+    move, the experiment)."""
     priority = options.rt_priority(rt_priority, no_rt, virtual_time=virtual_time)
     url = options.board_url(board, config)
     runs = options.runs_dir(runs_dir, config.name)
     clock = options.run_clock(url, virtual_time, yes, what)
-    return Moving(config, url, clock, runs, priority, yes)
+    return RunSetup(config, url, clock, runs, priority, yes)
 
 
 def move_rig(
-    moving: Moving,
+    setup: RunSetup,
     play: Play,
     *,
     describe: Callable[[PlannedMove], list[str]],
@@ -112,7 +112,7 @@ def move_rig(
         def confirm(planned: PlannedMove) -> bool:
             for line in describe(planned):
                 typer.echo(line)
-            if not moving.yes and not _ask(question):
+            if not setup.yes and not _ask(question):
                 return False
             # From here on SIGINT and SIGTERM stop the loop at a tick boundary, and keys
             # typed meanwhile are not echoed into the view.
@@ -121,17 +121,17 @@ def move_rig(
             return True
 
         during_run.enter_context(view)
-        device = open_board(moving.url, moving.config, moving.clock)
+        device = open_board(setup.url, setup.config, setup.clock)
         # only once the board is open: a board that cannot be opened is refused first
-        samples = moving.config.control.start_samples
+        samples = setup.config.control.start_samples
         typer.echo(f"measuring the start pose ({samples} samples) ...")
         try:
             settings = MoveOptions(
                 mode=mode,
                 move_time=move_time,
-                rt_priority=moving.rt_priority,
-                runs_dir=moving.runs,
-                board_url=moving.url.text,
+                rt_priority=setup.rt_priority,
+                runs_dir=setup.runs,
+                board_url=setup.url.text,
                 confirm=confirm,
                 helper_threads=(view.native_id,),
             )

@@ -7,17 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from prctl.cli import options
-from prctl.cli.moving import (
-    BoardOption,
-    NoRtOption,
-    RtPriorityOption,
-    RunsDirOption,
-    VirtualTimeOption,
-    YesOption,
-    check_moving,
-    move_rig,
-)
+from prctl.cli import moving, options
 
 if TYPE_CHECKING:
     from prctl.boards.base import Board
@@ -29,15 +19,15 @@ def run(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
     x: Annotated[str | None, typer.Option("--x", help=options.X_HELP)] = None,
     y: Annotated[str | None, typer.Option("--y", help=options.Y_HELP)] = None,
-    board: BoardOption = None,
-    yes: YesOption = False,
-    virtual_time: VirtualTimeOption = False,
-    runs_dir: RunsDirOption = "runs",
+    board: moving.BoardOption = None,
+    yes: moving.YesOption = False,
+    virtual_time: moving.VirtualTimeOption = False,
+    runs_dir: moving.RunsDirOption = "runs",
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
-    rt_priority: RtPriorityOption = None,
-    no_rt: NoRtOption = False,
+    rt_priority: moving.RtPriorityOption = None,
+    no_rt: moving.NoRtOption = False,
     move_time: Annotated[
         str | None,
         typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
@@ -62,17 +52,8 @@ def run(
     target = Target(point.x_m, point.y_m, point.x, point.y)
     duration = None if move_time is None else options.move_time(move_time)
     chosen_mode = options.mode(mode)
-    moving = check_moving(
-        config,
-        board=board,
-        runs_dir=runs_dir,
-        yes=yes,
-        virtual_time=virtual_time,
-        rt_priority=rt_priority,
-        no_rt=no_rt,
-        what="the move",
-    )
-    url = moving.url.text
+    setup = moving.check(config, "the move", board, runs_dir, yes, virtual_time, rt_priority, no_rt)
+    url = setup.url.text
 
     def describe(planned: PlannedMove) -> list[str]:
         start, plan = planned.start.as_meta(), planned_meta(planned.table)
@@ -85,10 +66,10 @@ def run(
     def play(
         device: Board, settings: MoveOptions, abort: AbortRequest, view: ProgressCallback
     ) -> RunResult:
-        return run_move(config, device, moving.clock, target, settings, abort=abort, progress=view)
+        return run_move(config, device, setup.clock, target, settings, abort=abort, progress=view)
 
-    result = move_rig(
-        moving,
+    result = moving.move_rig(
+        setup,
         play,
         describe=describe,
         question=f"start the move on the {_board_named(url)} to {point.typed()}?",

@@ -12,13 +12,12 @@ from typing import Annotated
 
 import typer
 
-from prctl.cli import options
-from prctl.cli.moving import BoardOption, NoRtOption, RtPriorityOption
+from prctl.cli import moving, options
 
 
 def serve(
     rig: Annotated[str, typer.Option("--rig", help=options.RIG_HELP)],
-    board: BoardOption = None,
+    board: moving.BoardOption = None,
     socket_path: Annotated[
         Path | None,
         typer.Option(
@@ -29,8 +28,8 @@ def serve(
     runs_dir: Annotated[
         Path, typer.Option("--runs-dir", help="where run directories are made")
     ] = Path("runs"),
-    rt_priority: RtPriorityOption = None,
-    no_rt: NoRtOption = False,
+    rt_priority: moving.RtPriorityOption = None,
+    no_rt: moving.NoRtOption = False,
 ) -> None:
     """Serve the rig: moves, status, abort, zero and runs over a Unix socket (docs/design.md §9)."""
     import logging
