@@ -296,6 +296,8 @@ def test_a_signal_ends_the_experiment_like_a_move(
         (("--write", "out.txt"), "--write"),
         (("--board", "serial:///dev/null", "--virtual-time", "--write", "{out}"), "--virtual"),
         (("--from", "no-such-run", "--write", "{out}"), "no such run directory"),
+        (("--rt-priority", "0", "--write", "{out}"), "--rt-priority"),
+        (("--no-rt", "--rt-priority", "40", "--write", "{out}"), "--no-rt and --rt-priority"),
     ],
 )
 def test_bad_input_is_one_line_and_moves_nothing(
@@ -307,6 +309,39 @@ def test_bad_input_is_one_line_and_moves_nothing(
     assert result.returncode == 2
     assert names in one_error_line(result)
     assert not list(tmp_path.glob("*/meta.json")) and not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "requested"),
+    [((), 40), (("--rt-priority", "12"), 12), (("--no-rt",), None)],
+)
+def test_the_experiment_asks_for_real_time_as_a_move_does(
+    tmp_path: Path, args: tuple[str, ...], requested: int | None
+) -> None:
+    # In real time, ended by a fault 3 s in: the record's `rt` is written by then.
+    out = tmp_path / "identified.toml"
+    result = prctl(
+        "identify", "--rig", "prototype", "--board", "sim://?fault=ai-error&at=3", "--yes",
+        "--write", out, "--runs-dir", tmp_path / "runs", *args,
+    )  # fmt: skip
+    assert result.returncode == 1, result.stderr
+    rt = _no_file_and_zeroed(tmp_path)["rt"]
+    assert rt["requested_priority"] == requested
+    if requested is not None:
+        # obtained (root), or refused with the summary's one line on how to grant it
+        assert rt["sched_priority"] == requested or rt["sched_error"]
+        refused = bool(rt["sched_error"]) or not rt["mlockall"]
+        assert ("to grant it" in result.stdout) == refused
+    else:
+        assert rt["sched_policy"] == "SCHED_OTHER" and "real-time" not in result.stdout
+
+
+def test_the_experiment_in_simulated_time_asks_for_real_time_only_when_told(
+    tmp_path: Path,
+) -> None:
+    result = identify(tmp_path, "prototype", "prototype-tables", "fault=ai-error", "at=3")
+    assert result.returncode == 1, result.stderr
+    assert _no_file_and_zeroed(tmp_path)["rt"]["requested_priority"] is None
 
 
 def test_pid_with_the_identified_rig_lands_every_set_point_within_two_counts(
