@@ -96,6 +96,8 @@ def test_sigterm_when_idle_exits_0_and_removes_its_socket(tmp_path: Path) -> Non
     ("args", "names"),
     [
         (("--board", "sim://?fault=melt"), "unknown fault"),
+        # refused as `prctl run --board ""` is, not taken for the rig's board
+        (("--board", ""), "board URL '' has no scheme"),
         (("--rt-priority", "0"), "--rt-priority"),
         (("--socket", "{tmp}/not-a-socket"), "exists and is not a socket"),
         (("--socket", "/proc/prctl/api.sock"), "cannot create /proc/prctl"),

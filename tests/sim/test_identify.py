@@ -296,7 +296,7 @@ def test_a_signal_ends_the_experiment_like_a_move(
         (("--write", "out.txt"), "--write"),
         (("--board", "serial:///dev/null", "--virtual-time", "--write", "{out}"), "--virtual"),
         (("--from", "no-such-run", "--write", "{out}"), "no such run directory"),
-        (("--rt-priority", "0", "--write", "{out}"), "--rt-priority"),
+        (("--rt-priority", "0", "--write", "{out}"), "--rt-priority: 0 is not a valid priority"),
         (("--no-rt", "--rt-priority", "40", "--write", "{out}"), "--no-rt and --rt-priority"),
     ],
 )
