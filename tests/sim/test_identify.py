@@ -311,13 +311,17 @@ def test_bad_input_is_one_line_and_moves_nothing(
     assert not list(tmp_path.glob("*/meta.json")) and not out.exists()
 
 
-@pytest.mark.parametrize(
-    ("args", "requested"),
-    [((), 40), (("--rt-priority", "12"), 12), (("--no-rt",), None)],
-)
-def test_the_experiment_asks_for_real_time_as_a_move_does(
-    tmp_path: Path, args: tuple[str, ...], requested: int | None
-) -> None:
+#: identify's real-time options, and the priority each has the experiment ask for
+REAL_TIME = {
+    "default": ((), 40),
+    "given": (("--rt-priority", "12"), 12),
+    "none": (("--no-rt",), None),
+}
+
+
+@pytest.mark.parametrize("asked", list(REAL_TIME))
+def test_the_experiment_asks_for_real_time_as_a_move_does(tmp_path: Path, asked: str) -> None:
+    args, requested = REAL_TIME[asked]
     # In real time, ended by a fault 3 s in: the record's `rt` is written by then.
     out = tmp_path / "identified.toml"
     result = prctl(
@@ -327,13 +331,14 @@ def test_the_experiment_asks_for_real_time_as_a_move_does(
     assert result.returncode == 1, result.stderr
     rt = _no_file_and_zeroed(tmp_path)["rt"]
     assert rt["requested_priority"] == requested
-    if requested is not None:
-        # obtained (root), or refused with the summary's one line on how to grant it
-        assert rt["sched_priority"] == requested or rt["sched_error"]
-        refused = bool(rt["sched_error"]) or not rt["mlockall"]
-        assert ("to grant it" in result.stdout) == refused
-    else:
-        assert rt["sched_policy"] == "SCHED_OTHER" and "real-time" not in result.stdout
+    fifo = requested is not None and rt["sched_error"] is None  # as root it is granted
+    obtained = ("SCHED_FIFO", requested) if fifo else ("SCHED_OTHER", 0)
+    assert (rt["sched_policy"], rt["sched_priority"]) == obtained
+    # the summary's line says what was obtained, and after a refusal how to grant it
+    said = [line for line in result.stdout.splitlines() if line.startswith("real-time: ")]
+    assert len(said) == (requested is not None)
+    refused = requested is not None and not (fifo and rt["mlockall"])
+    assert ("to grant it" in result.stdout) == refused
 
 
 def test_the_experiment_in_simulated_time_asks_for_real_time_only_when_told(
