@@ -296,6 +296,8 @@ def test_a_signal_ends_the_experiment_like_a_move(
         (("--write", "out.txt"), "--write"),
         (("--board", "serial:///dev/null", "--virtual-time", "--write", "{out}"), "--virtual"),
         (("--from", "no-such-run", "--write", "{out}"), "no such run directory"),
+        (("--rt-priority", "0", "--write", "{out}"), "--rt-priority: 0 is not a valid priority"),
+        (("--no-rt", "--rt-priority", "40", "--write", "{out}"), "--no-rt and --rt-priority"),
     ],
 )
 def test_bad_input_is_one_line_and_moves_nothing(
@@ -307,6 +309,44 @@ def test_bad_input_is_one_line_and_moves_nothing(
     assert result.returncode == 2
     assert names in one_error_line(result)
     assert not list(tmp_path.glob("*/meta.json")) and not out.exists()
+
+
+#: identify's real-time options, and the priority each has the experiment ask for
+REAL_TIME = {
+    "default": ((), 40),
+    "given": (("--rt-priority", "12"), 12),
+    "none": (("--no-rt",), None),
+}
+
+
+@pytest.mark.parametrize("asked", list(REAL_TIME))
+def test_the_experiment_asks_for_real_time_as_a_move_does(tmp_path: Path, asked: str) -> None:
+    args, requested = REAL_TIME[asked]
+    # In real time, ended by a fault 3 s in: the record's `rt` is written by then.
+    out = tmp_path / "identified.toml"
+    result = prctl(
+        "identify", "--rig", "prototype", "--board", "sim://?fault=ai-error&at=3", "--yes",
+        "--write", out, "--runs-dir", tmp_path / "runs", *args,
+    )  # fmt: skip
+    assert result.returncode == 1, result.stderr
+    rt = _no_file_and_zeroed(tmp_path)["rt"]
+    assert rt["requested_priority"] == requested
+    fifo = requested is not None and rt["sched_error"] is None  # as root it is granted
+    obtained = ("SCHED_FIFO", requested) if fifo else ("SCHED_OTHER", 0)
+    assert (rt["sched_policy"], rt["sched_priority"]) == obtained
+    # the summary's line says what was obtained, and after a refusal how to grant it
+    said = [line for line in result.stdout.splitlines() if line.startswith("real-time: ")]
+    assert len(said) == (requested is not None)
+    refused = requested is not None and not (fifo and rt["mlockall"])
+    assert ("to grant it" in result.stdout) == refused
+
+
+def test_the_experiment_in_simulated_time_asks_for_real_time_only_when_told(
+    tmp_path: Path,
+) -> None:
+    result = identify(tmp_path, "prototype", "prototype-tables", "fault=ai-error", "at=3")
+    assert result.returncode == 1, result.stderr
+    assert _no_file_and_zeroed(tmp_path)["rt"]["requested_priority"] is None
 
 
 def test_pid_with_the_identified_rig_lands_every_set_point_within_two_counts(
