@@ -58,6 +58,13 @@ def test_a_move_over_the_emulator_in_virtual_time(tmp_path: Path) -> None:
         assert emulator.outputs == (0.0, 0.0)
     assert (over_serial.status, on_sim.status) == ("completed", "completed")
     assert over_serial.meta["outputs_zeroed"] is True
+    # what the link survived is in the record: in virtual time no reply is late
+    assert over_serial.meta["board_counts"] == {
+        "rx_discarded": 0,
+        "idle_trips": 0,
+        "late_replies": 0,
+    }
+    assert on_sim.meta["board_counts"] == {}  # the simulator has no link to count
     assert_lands_as_on_sim(over_serial.meta["error_pu"], on_sim.meta["error_pu"])
     s = samples(over_serial.run_dir)
     moving = np.flatnonzero(s["phase"] == "move")[:-1]

@@ -119,21 +119,29 @@ def test_close_zeroes_then_closes_the_port(opened: Rig) -> None:
 # Line faults during a move: each is raised as a board fault, after ZERO was tried
 
 
+#: the D/A codes of write_outputs(2.5, -2.5) on this rig
+MOVED = (3071, 1024)
+
+
 def moved(opened: Rig) -> SerialBridgeBoard:
     add(opened, (ex("exchange-3-request"), ex("exchange-3-reply")))
     opened.board.write_outputs(2.5, -2.5)
     return opened.board
 
 
-def failing_read(opened: Rig, reply: bytes, *, zero_ok: bool = True) -> BoardError:
+def failing_read(opened: Rig, *replies: bytes, zero_ok: bool = True) -> BoardError:
+    """A read after `moved` whose EXCHANGEs (seq 4, then its retries) get `replies`."""
     board = moved(opened)
-    add(opened, (ex("exchange-watchdog-request"), reply))
-    add(opened, (zero(5), zero_reply(5) if zero_ok else b""))
-    if not zero_ok:
-        add(opened, (zero(6), b""))
+    add(opened, *((exchange(4 + k, MOVED), reply) for k, reply in enumerate(replies)))
+    seq = 4 + len(replies)
+    if zero_ok:
+        add(opened, (zero(seq), zero_reply(seq)))
+    else:  # every attempt of every ZERO unanswered
+        add(opened, *((zero(seq + k), b"") for k in range(ZERO_ATTEMPTS * ATTEMPTS)))
     with pytest.raises(BoardError) as raised:
         board.read_inputs()
     assert opened.port.resets >= 1  # the input was dropped before ZERO
+    opened.port.assert_done()
     return raised.value
 
 
@@ -141,37 +149,94 @@ def corrupt(frame: bytes, k: int) -> bytes:
     return frame[:k] + bytes((frame[k] ^ 0x10,)) + frame[k + 1 :]
 
 
-GOOD = exchange_reply(4, SOME_AI)
+def good(seq: int, ai: tuple[int, ...] = SOME_AI) -> bytes:
+    return exchange_reply(seq, ai)
 
 
-def test_a_corrupted_reply_fails_its_crc_and_times_out(opened: Rig) -> None:
-    error = failing_read(opened, corrupt(GOOD, 8))
+GOOD = good(4)
+OTHER_AI = (761, 650, 262, 433)
+#: the waits of one EXCHANGE's attempts on the scripted rig: its 3 ms timeout, doubling
+#: from the second retry, up to its max_gap (50 ms) less a period (10 ms)
+WAITS = (0.003, 0.003, 0.006, 0.012, 0.016)
+ATTEMPTS = len(WAITS)
+LATE = (b"",) * ATTEMPTS  # no reply to any attempt
+
+
+def test_the_scripted_rig_waits_for_a_reply_up_to_its_max_gap_less_a_period(opened: Rig) -> None:
+    assert opened.board.reply_waits == pytest.approx(WAITS)
+
+
+def test_the_retried_exchange_is_the_documented_one() -> None:
+    assert exchange(4, MOVED) == ex("exchange-watchdog-request")
+
+
+def test_a_late_reply_is_dropped_and_the_exchange_sent_again(opened: Rig) -> None:
+    board = moved(opened)
+    # the reply to seq 4 comes only after the host gave up on it, ahead of seq 5's
+    add(opened, (exchange(4, MOVED), b""), (exchange(5, MOVED), GOOD + good(5, OTHER_AI)))
+    assert board.read_inputs() == pytest.approx(tuple(avr_volts(c) for c in OTHER_AI))
+    assert board.counts.late_replies == 1
+    opened.port.assert_done()
+
+
+def test_a_write_whose_reply_is_late_is_sent_again_with_the_same_codes(opened: Rig) -> None:
+    add(opened, (exchange(3, MOVED), b""), (exchange(4, MOVED), good(3) + good(4)))
+    before = opened.time.t
+    opened.board.write_outputs(2.5, -2.5)
+    assert opened.board.counts.late_replies == 1
+    assert opened.time.t - before == pytest.approx(0.003)  # one timeout waited out
+    opened.port.assert_done()
+
+
+def test_a_corrupted_reply_is_retried_and_the_next_one_read(opened: Rig) -> None:
+    board = moved(opened)
+    add(opened, (exchange(4, MOVED), corrupt(GOOD, 8)), (exchange(5, MOVED), good(5)))
+    assert board.read_inputs() == pytest.approx(tuple(avr_volts(c) for c in SOME_AI))
+    assert board.counts.late_replies == 1
+
+
+def test_replies_corrupted_every_time_fail_their_crc_and_time_out(opened: Rig) -> None:
+    error = failing_read(opened, *(corrupt(good(4 + k), 8) for k in range(ATTEMPTS)))
     assert isinstance(error, BoardTimeoutError)
     assert "1 bad CRCs" in str(error) and "outputs zeroed" in str(error)
+    assert f"seq {3 + ATTEMPTS}" in str(error)  # the last attempt is named
 
 
-def test_a_dropped_byte_never_completes_the_reply(opened: Rig) -> None:
-    error = failing_read(opened, GOOD[:9] + GOOD[10:])
+def test_a_dropped_byte_every_time_never_completes_the_reply(opened: Rig) -> None:
+    cut = [good(4 + k)[:9] + good(4 + k)[10:] for k in range(ATTEMPTS)]
+    error = failing_read(opened, *cut)
     assert isinstance(error, BoardTimeoutError)
     assert "19 bytes discarded" in str(error) and "outputs zeroed" in str(error)
 
 
-def test_a_silent_device_times_out_within_the_timeout(opened: Rig) -> None:
+def test_a_silent_device_times_out_after_every_attempt(opened: Rig) -> None:
     board = moved(opened)
-    add(opened, (ex("exchange-watchdog-request"), b""), (zero(5), zero_reply(5)))
+    add(opened, *((exchange(4 + k, MOVED), b"") for k in range(ATTEMPTS)))
+    add(opened, (zero(4 + ATTEMPTS), zero_reply(4 + ATTEMPTS)))
     before = opened.time.t
     with pytest.raises(BoardTimeoutError, match="no reply to EXCHANGE") as raised:
         board.read_inputs()
     assert "0 bytes discarded" in str(raised.value)
-    # the URL's 3 ms, then the ZERO's round trip (instant here)
-    assert opened.time.t - before == pytest.approx(0.003)
+    # every attempt's wait, then the ZERO's round trip (instant here)
+    assert opened.time.t - before == pytest.approx(sum(WAITS))
+    assert f"the last of {ATTEMPTS} attempts, 40.0 ms in all" in str(raised.value)
+    assert board.counts.late_replies == ATTEMPTS - 1
 
 
 def test_a_dead_device_says_zeroing_failed_too(opened: Rig) -> None:
-    error = failing_read(opened, b"", zero_ok=False)
+    before = opened.time.t
+    error = failing_read(opened, *LATE, zero_ok=False)
     assert isinstance(error, BoardTimeoutError)
     assert "zeroing the outputs failed too" in str(error)
-    assert ZERO_ATTEMPTS == 2  # the script expected two ZERO attempts
+    # the EXCHANGE's attempts, then each ZERO's: every one waits out its whole budget
+    assert opened.time.t - before == pytest.approx((1 + ZERO_ATTEMPTS) * sum(WAITS))
+
+
+def test_a_zero_whose_reply_is_late_is_sent_again(opened: Rig) -> None:
+    add(opened, (zero(3), b""), (zero(4), zero_reply(3) + zero_reply(4)))
+    opened.board.zero()
+    assert opened.board.counts.late_replies == 1
+    opened.port.assert_done()
 
 
 def test_a_wrong_sequence_number_is_a_fault(opened: Rig) -> None:
@@ -197,14 +262,17 @@ def test_an_impossible_ad_code_is_a_fault(opened: Rig) -> None:
 
 def test_a_late_reply_fails_the_first_zero_and_the_second_lands(opened: Rig) -> None:
     board = moved(opened)
+    last = 3 + ATTEMPTS
+    add(opened, *((exchange(4 + k, MOVED), b"") for k in range(ATTEMPTS - 1)))
     add(
         opened,
-        (ex("exchange-watchdog-request"), b""),
-        (zero(5), GOOD),  # the reply to seq 4 arrives only now
-        (zero(6), zero_reply(6)),
+        (exchange(last, MOVED), b""),
+        (zero(last + 1), good(last)),  # the reply to the last attempt arrives only now
+        (zero(last + 2), zero_reply(last + 2)),
     )
     with pytest.raises(BoardTimeoutError, match="outputs zeroed"):
         board.read_inputs()
+    opened.port.assert_done()
 
 
 def test_garbage_before_a_reply_is_skipped(opened: Rig) -> None:

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from prctl.boards.registry import parse_board_url
-from prctl.boards.serial.board import open_board
+from prctl.boards.serial.board import open_board, reply_waits
 from prctl.boards.serial.link import HELLO_ATTEMPT_S, HELLO_BUDGET_S
 from prctl.clock import VirtualClock
 from prctl.config import RigConfig, load_rig
@@ -84,12 +84,38 @@ def test_without_timeout_the_reply_timeout_is_set_from_the_measured_round_trip(
     assert info.reply_timeout_s == pytest.approx(timeout_ms * 1e-3)
     assert info.round_trip_s == pytest.approx(latency_ms * 1e-3)
     assert f"replies within {timeout_ms:.2f} ms" in info.describe()
-    # and it is the timeout a silent device is given
-    add(opened, (exchange(8, AT_REST), b""), (zero(9), zero_reply(9)))
+    # and it is the timeout each attempt to reach a silent device is given
+    attempts = len(opened.board.reply_waits)
+    add(opened, *((exchange(8 + k, AT_REST), b"") for k in range(attempts)))
+    add(opened, (zero(8 + attempts), zero_reply(8 + attempts)))
     before = opened.time.t
-    with pytest.raises(BoardTimeoutError, match=f"within {timeout_ms:.1f} ms"):
+    with pytest.raises(
+        BoardTimeoutError, match=f"first given the {timeout_ms:.1f} ms reply timeout"
+    ):
         opened.board.read_inputs()
-    assert opened.time.t - before == pytest.approx(timeout_ms * 1e-3 + latency_ms * 1e-3)
+    # each attempt's wait, the first of them the timeout measured (0.040 s: max_gap less a
+    # period), and the probe-like latency of the ZERO's reply
+    assert opened.board.reply_waits[0] == pytest.approx(timeout_ms * 1e-3)
+    waited = 0.040 + latency_ms * 1e-3
+    assert opened.time.t - before == pytest.approx(waited)
+
+
+@pytest.mark.parametrize(
+    ("timeout_ms", "period_ms", "waits_ms"),
+    [
+        (2.0, 10.0, (2, 2, 4, 8, 16, 8)),  # up to max_gap (50 ms) less a period
+        (4.0, 10.0, (4, 4, 8, 16, 8)),
+        (4.0, 20.0, (4, 4, 8, 14)),
+        (0.1, 10.0, (0.1, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2, 6.4, 12.8)),  # 9: the late window + 1
+        (40.0, 10.0, (40,)),  # a timeout as long as the budget: one attempt
+        (1000.0, 10.0, (1000,)),
+    ],
+)
+def test_a_late_exchange_is_sent_again_until_the_max_gap_less_a_period(
+    timeout_ms: float, period_ms: float, waits_ms: tuple[float, ...]
+) -> None:
+    waits = reply_waits(timeout_ms * 1e-3, period_ms * 1e-3, 0.050)
+    assert waits == pytest.approx(tuple(w * 1e-3 for w in waits_ms))
 
 
 class DescheduledPort(ScriptedPort):

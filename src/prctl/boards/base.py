@@ -72,6 +72,11 @@ class Board(Protocol):
 
     def zero(self) -> None: ...
 
+    def link_counts(self) -> dict[str, int]:
+        """What the link to the device survived without failing, counted since it opened
+        (meta.json's `board_counts`; empty for a backend with nothing to count)."""
+        ...
+
     def close(self) -> None: ...
 
     def __enter__(self) -> Board: ...
@@ -130,6 +135,9 @@ class BoardBase:
 
     def zero(self) -> None:
         raise NotImplementedError
+
+    def link_counts(self) -> dict[str, int]:
+        return {}
 
     def _release(self) -> None:
         """Free the device; called by `close` after the outputs are zeroed."""

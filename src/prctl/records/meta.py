@@ -128,6 +128,7 @@ def final_meta(
     timing: dict[str, Any],
     clipped: tuple[int, int],
     rt: dict[str, Any],
+    board_counts: dict[str, int],
     outputs_zeroed: bool,
     problems: list[str],
 ) -> Meta:
@@ -151,6 +152,7 @@ def final_meta(
     done["timing"] = cast(TimingMeta, meta["timing"] | timing)
     done["clipped_samples"] = {"theta": clipped[0], "xoa": clipped[1], "total": sum(clipped)}
     done["rt"] = rt
+    done["board_counts"] = board_counts
     done["outputs_zeroed"] = outputs_zeroed
     done["problems"] = problems
     done["times"] = meta["times"] | {"ended": now_iso()}

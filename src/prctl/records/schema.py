@@ -210,6 +210,8 @@ class Meta(TypedDict):
     error_counts: NotRequired[CountsMeta]
     settle: NotRequired[SettleMeta]
     rt: NotRequired[dict[str, Any]]
+    #: absent in records older than the serial backend's retries (`Board.link_counts`)
+    board_counts: NotRequired[dict[str, int]]
     problems: NotRequired[list[str]]
     #: absent in records older than `prctl identify`: a move
     kind: NotRequired[Kind]

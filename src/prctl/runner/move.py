@@ -390,6 +390,7 @@ def _finish(
         timing=timing,
         clipped=(tick.clipped[0], tick.clipped[1]),
         rt=rt.as_dict(),
+        board_counts=tick.board.link_counts(),
         outputs_zeroed=zeroed,
         problems=outcome.problems,
     )

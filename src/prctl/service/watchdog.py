@@ -66,5 +66,8 @@ class WatchedBoard(BoardBase):
     def zero(self) -> None:
         self._board.zero()
 
+    def link_counts(self) -> dict[str, int]:
+        return self._board.link_counts()
+
     def _release(self) -> None:
         self._board.close()

@@ -25,9 +25,22 @@ bridge and an emulator's pty on a busy machine; the one used is in the record
 `read_inputs` returning the inputs of the previous write, would hand the loop readings
 most of a period old and loop-back values two ticks behind its record.
 
-Every failure is a board fault: a late or missing reply (`BoardTimeoutError`), a
-corrupted or dropped byte (the CRC or length does not check, so the reply never
-completes: a timeout that counts the discarded bytes), a wrong sequence number, an
+A reply later than the timeout is ridden out. On a busy machine a reply can be held up
+for tens of milliseconds: a pty's bytes are moved by a kernel worker that runs at normal
+priority, whatever the two ends run at (40 ms measured with one core busy), and a USB
+bridge's host controller work can be late the same way. The rig already says how long
+its outputs may be held: `control.max_gap`, the longest the loop goes without a tick. So
+one read, write or zero waits for its reply up to that long, less the period the loop
+needs to start the next tick (`reply_waits`): after the timeout it sends the request
+again (EXCHANGE and ZERO are idempotent: the same codes; a frame lost to noise gets its
+second chance) and waits twice as long each time, every retry dropping the late replies
+to the attempts before it by their sequence numbers. The loop sees a long read or write
+and a late or skipped tick, and counts it; `counts.late_replies` (meta.json's
+`board_counts`) counts the requests sent again. A corrupted or dropped byte (the CRC or
+length does not check, so the reply never completes) is a late reply too.
+
+Every other failure is a board fault: no reply to the last attempt
+(`BoardTimeoutError`, counting the discarded bytes and the attempts), a wrong sequence number, an
 ERROR reply, a reply flag saying the device clamped a code or its watchdog zeroed
 outputs the host had driven (`BoardError`). Before raising, the backend drops its
 input and tries ZERO; the message says whether that worked. A watchdog trip while the
@@ -40,22 +53,24 @@ from __future__ import annotations
 
 import contextlib
 import errno
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from typing import TYPE_CHECKING
 
 from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs, zero_with_retries
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.serial.fit import check_fit
-from prctl.boards.serial.link import HELLO_ATTEMPT_S, STALL_S, Link, Port
+from prctl.boards.serial.link import HELLO_ATTEMPT_S, STALL_S, Link, Port, R
 from prctl.boards.serial.options import FORM, OPTIONS, SerialOptions, parse_serial_options
 from prctl.boards.serial.protocol import (
+    LATE_WINDOW,
     ExchangeRequest,
     HelloReply,
+    Request,
     SetWatchdogRequest,
     Status,
     ZeroRequest,
 )
-from prctl.errors import BoardError, BoardOpenError
+from prctl.errors import BoardError, BoardOpenError, BoardTimeoutError
 
 if TYPE_CHECKING:
     from prctl.boards.registry import BoardUrl
@@ -86,6 +101,8 @@ class LinkCounts:
     rx_discarded: int = 0
     #: watchdog trips while the outputs were at 0 V (the host idled)
     idle_trips: int = 0
+    #: EXCHANGEs and ZEROs sent again because the reply to the one before was late or broken
+    late_replies: int = 0
 
 
 def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> SerialBridgeBoard:
@@ -154,6 +171,21 @@ def connect(link: Link, rig: RigConfig, options: SerialOptions) -> SerialBridgeB
     return board
 
 
+def reply_waits(timeout_s: float, period_s: float, max_gap_s: float) -> tuple[float, ...]:
+    """How long each attempt at one EXCHANGE or ZERO waits for its reply (see the docstring).
+
+    The timeout, the timeout again, then doubling, until they add up to `max_gap_s` less
+    one period; no more attempts than a retry's late-reply window reaches back over. A
+    timeout as long as that budget is one attempt.
+    """
+    budget = max_gap_s - period_s
+    waits = [timeout_s]
+    while sum(waits) < budget - 1e-9 and len(waits) <= LATE_WINDOW:
+        grown = waits[-1] * (2 if len(waits) > 1 else 1)
+        waits.append(min(grown, budget - sum(waits)))
+    return tuple(waits)
+
+
 def measured_timeout(link: Link, period: float) -> tuple[float, float]:
     """The reply timeout the link's round trip calls for, and that round trip (s).
 
@@ -188,6 +220,8 @@ class SerialBridgeBoard(BoardBase):
         self._link = link
         self._hello = hello
         self._timeout = timeout_s
+        #: how long each attempt at one EXCHANGE or ZERO waits (`reply_waits`)
+        self.reply_waits = reply_waits(timeout_s, rig.control.period, rig.control.max_gap)
         self._ai = rig.daq.channels.ai
         self._ao = rig.daq.channels.ao
         self._ao_limits = rig.daq.ao_range
@@ -249,17 +283,14 @@ class SerialBridgeBoard(BoardBase):
 
     def _zero_once(self) -> None:
         # the replies a fault abandoned may still arrive: not a reason to fail
-        zero = self._link.session.start(ZeroRequest(), skip_late=True)
-        reply = self._link.request(zero, self._timeout)
+        reply = self._ask(ZeroRequest(), recovering=True)
         self._codes = self._zero_codes
         self._count(reply.status)
 
     def _exchange(self, codes: tuple[int, ...]) -> tuple[float, ...]:
         """One EXCHANGE: the volts on every A/D channel of the device, sampled as it arrived."""
         try:
-            reply = self._link.request(
-                self._link.session.start(ExchangeRequest(codes)), self._timeout
-            )
+            reply = self._ask(ExchangeRequest(codes))
         except BoardError as exc:
             raise self._zeroed(exc) from exc
         status = self._count(reply.status)
@@ -271,6 +302,34 @@ class SerialBridgeBoard(BoardBase):
             return self._hello.ai_volts(reply.ai_codes)
         except BoardError as exc:
             raise self._fault(exc) from exc
+
+    def _ask(self, request: Request[R], *, recovering: bool = False) -> R:
+        """The reply to an idempotent `request`, sent again while replies come late.
+
+        `recovering`: drop late replies from the first attempt on (after a fault).
+        """
+        link = self._link
+        *retried, last = self.reply_waits
+        for attempt, wait in enumerate(retried):
+            with contextlib.suppress(BoardTimeoutError):
+                pending = link.session.start(request, skip_late=recovering or attempt > 0)
+                return link.request(pending, wait)
+            self.counts.late_replies += 1
+        try:
+            final = link.session.start(request, skip_late=recovering or bool(retried))
+            return link.request(final, last)
+        except BoardTimeoutError as exc:
+            if not retried:
+                raise
+            waited, first = sum(self.reply_waits) * 1e3, retried[0] * 1e3
+            raise BoardTimeoutError(
+                f"{exc}; the last of {len(self.reply_waits)} attempts, {waited:.1f} ms in "
+                f"all, the first given the {first:.1f} ms reply timeout",
+                code=exc.code,
+            ) from exc
+
+    def link_counts(self) -> dict[str, int]:
+        return asdict(self.counts)
 
     def _count(self, status: Status) -> Status:
         if Status.RX_DISCARDED in status:

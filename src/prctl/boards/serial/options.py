@@ -1,12 +1,13 @@
 """The `serial://` board URL: the device path and the link's options, checked before opening.
 
 The reply timeout bounds each round trip of the per-tick exchanges; the backend makes
-two per tick (see `prctl.boards.serial.board`), and a reply later than that is a board
-fault. Without `timeout=` it is set at open from the link's measured round trip
+two per tick (see `prctl.boards.serial.board`), and after a reply later than that it
+sends the exchange again, for up to the rig's `control.max_gap` less a period. Without
+`timeout=` it is set at open from the link's measured round trip
 (`board.measured_timeout`), within what the period allows. A given timeout over half
-the period trades that for overruns: a slow reply makes the tick late instead of
-failing the move (for a slow link, or a pty on a loaded machine). The watchdog is the
-device's own: how long it keeps the outputs driven after the host goes quiet.
+the period trades retries for overruns: a slow reply makes the tick late instead of
+being asked for again (for a slow link). The watchdog is the device's own: how long it
+keeps the outputs driven after the host goes quiet.
 """
 
 from __future__ import annotations

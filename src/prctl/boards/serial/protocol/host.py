@@ -22,7 +22,7 @@ from prctl.boards.serial.protocol.framing import (
 from prctl.boards.serial.protocol.messages import ErrorReply
 from prctl.errors import BoardError, BoardTimeoutError
 
-#: how many sequence numbers behind its own a recovery request looks for late replies
+#: how many sequence numbers behind its own a retry or recovery request drops late replies
 LATE_WINDOW = 8
 
 
@@ -110,8 +110,9 @@ class Pending(Generic[R]):
 class HostSession:
     """Numbers requests and matches replies; one request outstanding at a time.
 
-    Strictly one at a time because a late reply is a timing failure the control loop
-    must see: it arrives with an old sequence number and fails the next request.
+    Strictly one at a time because a late reply must not be taken for another's: it
+    arrives with an old sequence number and fails the next request, unless that one is
+    a retry or a recovery (`skip_late`), which drops it.
     """
 
     def __init__(self, *, first_seq: int = 0, max_payload: int = MAX_PAYLOAD) -> None:
@@ -131,8 +132,8 @@ class HostSession:
 
     def start(self, request: Request[R], *, skip_late: bool = False) -> Pending[R]:
         """Number a request. `skip_late`: drop replies to the requests sent just before
-        it instead of failing on them; for recovery after a fault, when the replies the
-        fault abandoned may still be on their way."""
+        it instead of failing on them; for a retry after a late reply, or a recovery after
+        a fault, when the replies given up on may still be on their way."""
         if self._outstanding is not None:
             raise BoardError(
                 f"{self._outstanding.request.TYPE.name} (seq {self._outstanding.seq}) "
