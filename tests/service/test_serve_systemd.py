@@ -34,11 +34,13 @@ def test_ready_then_regular_pings_while_idle_and_during_a_move(service: Service)
     time.sleep(4 * INTERVAL_S)
     assert_regular(service.notify.pings(idle_from, time.monotonic()), least=3)
 
-    run_dir = service.start_move()
+    # long enough to outlast two intervals even when a loaded machine answers the move
+    # request late (the window below starts at the reply)
+    run_dir = service.start_move(move_time="3 s")
     moving_from = time.monotonic()
     service.wait_idle()
     moving_until = time.monotonic()
-    assert moving_until - moving_from > 2 * INTERVAL_S  # the move outlasts two intervals
+    assert moving_until - moving_from > 2 * INTERVAL_S
     # the pings around the move: the last idle one, those from the loop, the next idle
     time.sleep(INTERVAL_S + 0.1)
     pings = service.notify.pings(moving_from - INTERVAL_S, moving_until + INTERVAL_S)

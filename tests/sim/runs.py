@@ -21,6 +21,13 @@ RUN = (sys.executable, "-m", "prctl", "run")
 THESIS_POINT = ("--x", "0.1378", "--y", "0.1378")
 #: `prctl run` of the thesis's prototype set point, for the tests that start it themselves
 PROTOTYPE_MOVE: tuple[str, ...] = (*RUN, "--rig", "prototype", *THESIS_POINT)
+#: a move in real time (virtual time runs the longest, 60 s, in well under a second, too
+#: close to a signal's delivery on a loaded machine), 10 s so that a signal sent once it
+#: runs arrives mid-move; SCHED_FIFO where permitted keeps the load from aborting it first
+LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
+#: a picture point whose 10 s table stays above break-away: the thesis point's, that slow,
+#: leaves both shafts stuck and trips the frozen-pot check at 2.7 s
+LONG_POINT = ("--x", "0.3", "--y", "0.3")
 
 
 def run_cli(

@@ -14,7 +14,7 @@ import pytest
 
 from prctl.config_files import shipped_dir
 from prctl.records.listing import outcome_from_record
-from tests.sim.runs import RUN, LiveRun, meta, run_cli, samples
+from tests.sim.runs import LONG_MOVE, LONG_POINT, RUN, LiveRun, meta, run_cli, samples
 from tests.unit.cli import one_error_line
 
 FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
@@ -64,15 +64,6 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
     assert m["timing"]["overruns"] == 1
     assert m["timing"]["skipped_periods"] >= 1
     assert abs(m["error_pu"]["x"]) < 0.05 and abs(m["error_pu"]["y"]) < 0.05
-
-
-#: a move in real time (virtual time runs the longest, 60 s, in well under a second, too
-#: close to a signal's delivery on a loaded machine), 10 s so that a signal sent once it
-#: runs arrives mid-move; SCHED_FIFO where permitted keeps the load from aborting it first
-LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
-#: a picture point whose 10 s table stays above break-away: the thesis point's, that slow,
-#: leaves both shafts stuck and trips the frozen-pot check at 2.7 s
-LONG_POINT = ("--x", "0.3", "--y", "0.3")
 
 
 @pytest.mark.parametrize(

@@ -2,8 +2,9 @@
 
 The live view is captured as the bytes rich writes (escape sequences stripped): every
 frame must hold every field, and no line may exceed the terminal's width, since a
-terminal wraps or cuts a longer one. The run is on simulated time, so a loaded machine
-cannot make it lose real time.
+terminal wraps or cuts a longer one. The runs are in real time: on simulated time even
+the longest move takes well under a wall second, which a loaded machine can let pass
+before the test sees the first frame, and then its keys or its Ctrl-C come after the end.
 """
 
 from __future__ import annotations
@@ -21,10 +22,12 @@ from pathlib import Path
 
 import pytest
 
-from tests.sim.runs import PROTOTYPE_MOVE
+from tests.sim.runs import LONG_MOVE, LONG_POINT, RUN
 
-#: a long simulated move (about three wall seconds) gives the view frames to draw
-MOVE = (*PROTOTYPE_MOVE, "--virtual-time", "--move-time", "60s")
+#: a 3 s move, long enough for the view to draw frames and for keys typed after the first
+#: to arrive mid-move; and one that lasts until the Ctrl-C (see tests.sim.runs.LONG_MOVE)
+SHORT_MOVE = (*RUN, "--rig", "prototype", *LONG_POINT, "--move-time", "3", "--rt-priority", "10")
+CTRL_C_MOVE = (*RUN, "--rig", "prototype", *LONG_POINT, *LONG_MOVE)
 _ESCAPE = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b\][^\x07]*\x07|\x1b[=>]")
 FIELDS = ("tick ", "measured", "set point", "D/A command", "theta", "xoa", "late max", "overruns")
 
@@ -87,7 +90,7 @@ class Terminal:
 def test_the_live_view_fits_any_width_and_keys_typed_meanwhile_do_not_show(
     tmp_path: Path, columns: int
 ) -> None:
-    term = Terminal((*MOVE, "--runs-dir", str(tmp_path)), columns)
+    term = Terminal((*SHORT_MOVE, "--runs-dir", str(tmp_path)), columns)
     try:
         term.read_until(b"[y/N]: ")  # with its last space: an answer typed earlier is echoed first
         prompt = term.lines(term.output)
@@ -101,7 +104,7 @@ def test_the_live_view_fits_any_width_and_keys_typed_meanwhile_do_not_show(
         term.close()
     assert code == 0, term.output[-2000:]
     assert "board: sim:// (simulated)" in prompt
-    assert prompt[-1].startswith("start the move on the simulated board to x 0.1378 in, y 0.1378")
+    assert prompt[-1].startswith("start the move on the simulated board to x 0.3 in, y 0.3 in")
     view = term.lines(term.output[started:])
     frames = [i for i, line in enumerate(view) if re.match(r"(move|settle) +━", line)]
     assert frames, view
@@ -118,7 +121,7 @@ def test_the_live_view_fits_any_width_and_keys_typed_meanwhile_do_not_show(
 
 
 def test_ctrl_c_leaves_no_copy_of_the_view_and_restores_the_terminal(tmp_path: Path) -> None:
-    term = Terminal((*MOVE, "--runs-dir", str(tmp_path)), 80)
+    term = Terminal((*CTRL_C_MOVE, "--runs-dir", str(tmp_path)), 80)
     try:
         term.read_until(b"[y/N]: ")
         term.type("y\n")
