@@ -1,42 +1,56 @@
 """Lateness and overruns of the real-time loop on the simulator, on a loaded machine, as JSON.
 
-Each scenario runs `--moves` moves (the rig's own move time unless `--ticks`) through
-`prctl.runner.run_move` on `sim://` in real time (MonotonicClock): the same loop, board
-calls, safety checks, sample writer thread and record as `prctl run`, with its live view
-drawing to /dev/null from its own thread once a second, as it does when stdout is not a
-terminal. Every scenario runs while `--busy` processes (`while True: pass`, two by
-default: both cores of the lab PC) compete for the CPU:
+Each move goes through `prctl.runner.run_move` on `sim://` in real time (MonotonicClock),
+the rig's own move time unless `--ticks`: the same loop, board calls, safety checks,
+sample writer thread and record as `prctl run`. Every variant runs while `--busy`
+processes (`while True: pass`, two by default: both cores of the lab PC) compete for
+the CPU, and the variants take turns move by move, so that a slow minute of a shared
+machine falls on all of them alike:
 
-- `fifo`: the loop at SCHED_FIFO `--rt-priority` (40, prctl's default) with mlockall;
-- `unprivileged`: the same script as user `nobody` (`runuser`), who may have neither, so
-  it runs as `prctl run` does for an operator whose group has no real-time grant: the
-  request is refused and recorded, the loop runs at normal priority. Its run
-  directories are under /tmp, writable by nobody.
+- `terminal_view`: the loop at SCHED_FIFO `--rt-priority` (40, prctl's default) with
+  mlockall, its live view drawn by rich four times a second on a pseudo-terminal (read
+  by a `cat` process), as an operator's `prctl run` shows it;
+- `log_view`: the same with stdout not a terminal (a line a second, as under systemd);
+- `no_view`: no view at all: what the two views cost the loop is the difference;
+- `baseline`: no move, only the clock's sleep to each period's deadline under the same
+  real-time settings, as many periods as a move: the floor this machine sets (on a
+  virtual machine the hypervisor takes the CPU from under any priority; the CPU time it
+  took, from /proc/stat, is printed);
+- `unprivileged`: `log_view`'s moves as user `nobody` (`runuser`), who may have neither
+  priority nor mlockall, as `prctl run` runs for an operator whose group has no
+  real-time grant: the request is refused and recorded, the loop runs at normal
+  priority. Its run directories are under /tmp, writable by nobody.
 
-Each scenario prints its moves' statuses, the number aborted, and the lateness p99 and
-max over all its moves (the worst move's figure), beside the I/O figures.
+For each: the moves' statuses and the number aborted; lateness p99 and max over all
+the ticks of all its moves (`lateness_p99_ms`, `lateness_max_ms`), the worst single
+move's p99 beside it, the overruns, and the I/O figures.
 """
 
 from __future__ import annotations
 
 import argparse
+import fcntl
 import json
 import os
+import struct
 import subprocess
 import sys
 import sysconfig
 import tempfile
+import termios
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
+
+import numpy as np
 
 from prctl.boards.registry import open_board
 from prctl.clock import MonotonicClock
 from prctl.config import load_rig
 from prctl.runner import MoveOptions, Target, run_move
-from prctl.runner.rt import DEFAULT_PRIORITY
+from prctl.runner.rt import DEFAULT_PRIORITY, realtime
 from prctl.runner.view import LiveView
 
 INCH = 0.0254
@@ -57,33 +71,92 @@ def busy_processes(n: int) -> Iterator[None]:
             hog.wait()
 
 
-def one_move(rig_name: str, ticks: int | None, spin_s: float, priority: int | None) -> Any:
-    rig = load_rig(rig_name)
-    clock = MonotonicClock(spin_s)
-    move_time = None if ticks is None else ticks * rig.control.period
+@contextmanager
+def terminal() -> Iterator[TextIO]:
+    """A pseudo-terminal's far end to draw on, 80 x 24, its output read by `cat`."""
+    controller, far_end = os.openpty()
+    fcntl.ioctl(far_end, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
+    # cat stops with EIO when the far end closes: not news
+    reader = subprocess.Popen(
+        ["cat"], stdin=controller, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    try:
+        with os.fdopen(far_end, "w") as out:
+            yield out
+    finally:
+        reader.kill()
+        reader.wait()
+        os.close(controller)
+
+
+@contextmanager
+def view(kind: str) -> Iterator[LiveView | None]:
+    if kind == "no_view":
+        yield None
+        return
+    with ExitStack() as stack:
+        if kind == "terminal_view":
+            out = stack.enter_context(terminal())
+        else:
+            out = stack.enter_context(Path(os.devnull).open("w"))
+        yield stack.enter_context(LiveView(out, interactive=kind == "terminal_view"))
+
+
+def one_move(args: argparse.Namespace, kind: str) -> Any:
+    """A move's meta.json, with its ticks' lateness under `lateness_s`."""
+    rig = load_rig(args.rig)
+    clock = MonotonicClock(args.spin_us * 1e-6)
+    move_time = None if args.ticks is None else args.ticks * rig.control.period
     with (
         tempfile.TemporaryDirectory() as runs,
-        Path(os.devnull).open("w") as null,
-        LiveView(null, interactive=False) as view,
+        view(kind) as live,
         open_board("sim://", rig, clock) as board,
     ):
         options = MoveOptions(
             move_time=move_time,
-            rt_priority=priority,
+            rt_priority=args.rt_priority,
             runs_dir=Path(runs),
             board_url="sim://",
-            helper_threads=(view.native_id,),
+            helper_threads=() if live is None else (live.native_id,),
         )
         target = Target(0.1378 * INCH, 0.1378 * INCH)
-        return run_move(rig, board, clock, target, options, progress=view.update).meta
+        progress = None if live is None else live.update
+        result = run_move(rig, board, clock, target, options, progress=progress)
+        rows = np.genfromtxt(result.run_dir / "samples.csv", delimiter=",", names=True)
+    return result.meta | {"lateness_s": rows["lateness_s"].tolist()}
 
 
-def scenario(args: argparse.Namespace) -> dict[str, Any]:
-    """`args.moves` moves in this process; the figures over all of them."""
-    metas = [
-        one_move(args.rig, args.ticks, args.spin_us * 1e-6, args.rt_priority)
-        for _ in range(args.moves)
-    ]
+def bare_periods(args: argparse.Namespace, periods: int) -> list[float]:
+    """The lateness of each of `periods` wake-ups of the clock alone, under `realtime`."""
+    clock = MonotonicClock(args.spin_us * 1e-6)
+    period = load_rig(args.rig).control.period
+    lateness = []
+    with realtime(args.rt_priority):
+        deadline = clock.now() + period
+        for _ in range(periods):
+            clock.sleep_until(deadline)
+            lateness.append(clock.now() - deadline)
+            deadline += period
+    return lateness
+
+
+def steal_s() -> float:
+    """CPU time the hypervisor has taken from this machine since boot (/proc/stat)."""
+    fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()
+    steal = int(fields[8]) if len(fields) > 8 else 0
+    return steal / os.sysconf("SC_CLK_TCK")
+
+
+def pooled(lateness: list[float]) -> dict[str, float]:
+    ordered = sorted(lateness)
+    return {
+        "lateness_p99_ms": ordered[int(len(ordered) * 0.99)] * 1e3,
+        "lateness_max_ms": ordered[-1] * 1e3,
+    }
+
+
+def figures(metas: list[Any]) -> dict[str, Any]:
+    """The figures over all of a variant's moves."""
     timing = [meta["timing"] for meta in metas]
 
     def worst(key: str) -> float:
@@ -95,8 +168,8 @@ def scenario(args: argparse.Namespace) -> dict[str, Any]:
         "statuses": [meta["status"] for meta in metas],
         "aborted": sum(meta["status"] != "completed" for meta in metas),
         "reasons": sorted({meta["reason"] for meta in metas if meta["reason"]}),
-        "lateness_p99_ms": worst("lateness_p99_s") * 1e3,
-        "lateness_max_ms": worst("lateness_max_s") * 1e3,
+        **pooled([x for meta in metas for x in meta["lateness_s"]]),
+        "worst_move_lateness_p99_ms": worst("lateness_p99_s") * 1e3,
         "overruns": sum(t["overruns"] for t in timing),
         "skipped_periods": sum(t["skipped_periods"] for t in timing),
         "read_p99_ms": worst("read_p99_s") * 1e3,
@@ -108,38 +181,58 @@ def scenario(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
+def in_turns(args: argparse.Namespace, kinds: tuple[str, ...]) -> dict[str, Any]:
+    """`args.moves` moves of each kind, in turns, and as many bare periods after each."""
+    metas: dict[str, list[Any]] = {kind: [] for kind in kinds}
+    bare: list[float] = []
+    stolen_from = steal_s()
+    for _ in range(args.moves):
+        for kind in kinds:
+            metas[kind].append(one_move(args, kind))
+        if args.baseline:
+            bare += bare_periods(args, metas[kinds[0]][-1]["timing"]["ticks"])
+    results: dict[str, Any] = {kind: figures(metas[kind]) for kind in kinds}
+    if args.baseline:
+        over = sum(x > 0.002 for x in bare)
+        results["baseline"] = {"periods": len(bare), **pooled(bare), "over_2ms": over}
+    results["stolen_s"] = steal_s() - stolen_from
+    return results
+
+
 def as_nobody(args: argparse.Namespace) -> dict[str, Any]:
     """This script's scenario run by user nobody, whose interpreter must be one nobody
     may execute (a venv's may sit under /root): the system's of the same version."""
     python = args.nobody_python or f"/usr/bin/python{sys.version_info[0]}.{sys.version_info[1]}"
     path = f"{SRC}{os.pathsep}{sysconfig.get_paths()['purelib']}"
     command = ["runuser", "-u", "nobody", "--", "env", f"PYTHONPATH={path}", python]
-    command += [str(Path(__file__).resolve()), "--worker", "--rig", args.rig]
+    command += [str(Path(__file__).resolve()), "--worker", "--rig", args.rig, "--no-baseline"]
     command += ["--moves", str(args.moves), "--spin-us", str(args.spin_us)]
     command += ["--rt-priority", str(args.rt_priority)]
     if args.ticks is not None:
         command += ["--ticks", str(args.ticks)]
     done = subprocess.run(command, capture_output=True, text=True, cwd="/tmp", check=True)
-    figures: dict[str, Any] = json.loads(done.stdout)
-    return figures
+    result: dict[str, Any] = json.loads(done.stdout)["log_view"]
+    return result
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--moves", type=int, default=10, help="moves per scenario")
+    parser.add_argument("--moves", type=int, default=10, help="moves per variant")
     parser.add_argument("--ticks", type=int, default=None, help="table periods per move")
     parser.add_argument("--rig", default="prototype")
     parser.add_argument("--busy", type=int, default=2, help="busy processes during the moves")
     parser.add_argument("--spin-us", type=float, default=MonotonicClock().spin_s * 1e6)
     parser.add_argument("--rt-priority", type=int, default=DEFAULT_PRIORITY)
     parser.add_argument("--nobody-python", help="an interpreter user nobody may run")
+    parser.add_argument("--no-baseline", dest="baseline", action="store_false")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
-        print(json.dumps(scenario(args)))
+        print(json.dumps(in_turns(args, ("log_view",))))
         return
     with busy_processes(args.busy):
-        results = {"fifo": scenario(args), "unprivileged": as_nobody(args)}
+        results = in_turns(args, ("terminal_view", "log_view", "no_view"))
+        results["unprivileged"] = as_nobody(args)
     print(
         json.dumps(
             {
