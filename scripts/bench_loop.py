@@ -15,7 +15,8 @@ machine falls on all of them alike:
 - `baseline`: no move, only the clock's sleep to each period's deadline under the same
   real-time settings, as many periods as a move: the floor this machine sets (on a
   virtual machine the hypervisor takes the CPU from under any priority; the CPU time it
-  took, from /proc/stat, is printed);
+  took, from /proc/stat, is printed), and where rt-tests is installed, `cyclictest` in
+  C at the same priority for as many periods (`cyclictest_max_ms`);
 - `unprivileged`: `log_view`'s moves as user `nobody` (`runuser`), who may have neither
   priority nor mlockall, as `prctl run` runs for an operator whose group has no
   real-time grant: the request is refused and recorded, the loop runs at normal
@@ -32,6 +33,7 @@ import argparse
 import fcntl
 import json
 import os
+import shutil
 import struct
 import subprocess
 import sys
@@ -140,6 +142,23 @@ def bare_periods(args: argparse.Namespace, periods: int) -> list[float]:
     return lateness
 
 
+def cyclictest_max_ms(args: argparse.Namespace, periods: int) -> float | None:
+    """cyclictest's worst wake-up over `periods` periods at the loop's priority, or None
+    without rt-tests."""
+    if shutil.which("cyclictest") is None:
+        return None
+    period_us = round(load_rig(args.rig).control.period * 1e6)
+    command = ["cyclictest", "-q", "-m", "-p", str(args.rt_priority), "-i", str(period_us)]
+    done = subprocess.run(
+        [*command, "-l", str(periods)], capture_output=True, text=True, check=True
+    )
+    # e.g. "T: 0 ( 1234) P:40 I:10000 C:   4610 Min:     17 Act:   49 Avg:   49 Max:    6911"
+    return (
+        max(int(line.rsplit("Max:", 1)[1]) for line in done.stdout.splitlines() if "Max:" in line)
+        / 1e3
+    )
+
+
 def steal_s() -> float:
     """CPU time the hypervisor has taken from this machine since boot (/proc/stat)."""
     fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()
@@ -194,7 +213,13 @@ def in_turns(args: argparse.Namespace, kinds: tuple[str, ...]) -> dict[str, Any]
     results: dict[str, Any] = {kind: figures(metas[kind]) for kind in kinds}
     if args.baseline:
         over = sum(x > 0.002 for x in bare)
-        results["baseline"] = {"periods": len(bare), **pooled(bare), "over_2ms": over}
+        c_max = cyclictest_max_ms(args, len(bare))
+        results["baseline"] = {
+            "periods": len(bare),
+            **pooled(bare),
+            "over_2ms": over,
+            "cyclictest_max_ms": c_max,
+        }
     results["stolen_s"] = steal_s() - stolen_from
     return results
 
