@@ -57,6 +57,18 @@ def test_summary_of_a_completed_move() -> None:
     assert "outputs zeroed: yes" in text
     assert "warning" not in text
     assert "real-time" not in text  # none was asked for
+    assert "link:" not in text  # a board with nothing to count
+
+
+def test_summary_says_how_many_requests_a_late_link_made_again() -> None:
+    quiet = summary_lines(meta(board_counts={"late_replies": 0, "rx_discarded": 0}))
+    assert not any(line.startswith("link:") for line in quiet)
+    lines = summary_lines(meta(board_counts={"late_replies": 12, "rx_discarded": 0}))
+    link = [line for line in lines if line.startswith("link:")]
+    assert link == [
+        "link: 12 requests sent again after a late reply (a busy machine or a noisy line; "
+        "see each tick's read_s and write_s in samples.csv)"
+    ]
 
 
 def test_summary_says_what_real_time_settings_were_refused() -> None:

@@ -125,6 +125,12 @@ def summary_lines(meta: Meta) -> list[str]:
         f"I/O p99: read {_ms(read)}, compute {_ms(compute)}, write {_ms(write)}; "
         f"{meta['clipped_samples']['total']} D/A samples clipped"
     )
+    link = optional(lambda: meta["board_counts"]) or {}
+    if link.get("late_replies"):
+        lines.append(
+            f"link: {link['late_replies']} requests sent again after a late reply (a busy "
+            "machine or a noisy line; see each tick's read_s and write_s in samples.csv)"
+        )
     rt = optional(lambda: meta["rt"]) or {}
     if rt.get("requested_priority") is not None:
         got = f"{rt['sched_policy']} {rt['sched_priority']}"
