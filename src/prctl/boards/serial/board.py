@@ -27,15 +27,16 @@ most of a period old and loop-back values two ticks behind its record.
 
 A reply later than the timeout is ridden out. On a busy machine a reply can be held up
 for tens of milliseconds: a pty's bytes are moved by a kernel worker that runs at normal
-priority, whatever the two ends run at (40 ms measured with one core busy), and a USB
-bridge's host controller work can be late the same way. The rig already says how long
-its outputs may be held: `control.max_gap`, the longest the loop goes without a tick. So
-one read, write or zero waits for its reply up to that long, less the period the loop
-needs to start the next tick (`reply_waits`): after the timeout it sends the request
-again (EXCHANGE and ZERO are idempotent: the same codes; a frame lost to noise gets its
-second chance) and waits twice as long each time, every retry dropping the late replies
-to the attempts before it by their sequence numbers. The loop sees a long read or write
-and a late or skipped tick, and counts it; `counts.late_replies` (meta.json's
+priority, whatever the two ends run at (up to 34 ms from the host's write to the
+emulator's wake-up, measured with one core busy), and a USB serial bridge's received
+bytes reach the host through the same tty flip-buffer worker. The rig already says how
+long its outputs may be held: `control.max_gap`, the longest the loop goes without a
+tick. So one read, write or zero waits for its reply up to that long, less the period
+the loop needs to start the next tick (`reply_waits`): after the timeout it sends the
+request again (EXCHANGE and ZERO are idempotent: the same codes; a frame lost to noise
+gets its second chance) and waits twice as long each time, every retry dropping the late
+replies to the attempts before it by their sequence numbers. The loop sees a long read
+or write and a late or skipped tick, and counts it; `counts.late_replies` (meta.json's
 `board_counts`) counts the requests sent again. A corrupted or dropped byte (the CRC or
 length does not check, so the reply never completes) is a late reply too.
 
