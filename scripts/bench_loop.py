@@ -182,12 +182,15 @@ def figures(metas: list[Any]) -> dict[str, Any]:
         return float(max(t[key] for t in timing if t.get(key) is not None))
 
     rt = metas[0]["rt"]
+    ticks = pooled([x for meta in metas for x in meta["lateness_s"]])
     return {
         "moves": len(metas),
         "statuses": [meta["status"] for meta in metas],
         "aborted": sum(meta["status"] != "completed" for meta in metas),
         "reasons": sorted({meta["reason"] for meta in metas if meta["reason"]}),
-        **pooled([x for meta in metas for x in meta["lateness_s"]]),
+        "lateness_p99_ms": ticks["lateness_p99_ms"],
+        # the wake-up that ended an aborted move has no sample; its record has it
+        "lateness_max_ms": max(ticks["lateness_max_ms"], worst("lateness_max_s") * 1e3),
         "worst_move_lateness_p99_ms": worst("lateness_p99_s") * 1e3,
         "overruns": sum(t["overruns"] for t in timing),
         "skipped_periods": sum(t["skipped_periods"] for t in timing),
