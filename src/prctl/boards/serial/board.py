@@ -40,14 +40,14 @@ or write and a late or skipped tick, and counts it; `counts.late_replies` (meta.
 `board_counts`) counts the requests sent again. A corrupted or dropped byte (the CRC or
 length does not check, so the reply never completes) is a late reply too.
 
-Every other failure is a board fault: no reply to the last attempt
-(`BoardTimeoutError`, counting the discarded bytes and the attempts), a wrong sequence number, an
-ERROR reply, a reply flag saying the device clamped a code or its watchdog zeroed
-outputs the host had driven (`BoardError`). Before raising, the backend drops its
-input and tries ZERO; the message says whether that worked. A watchdog trip while the
-outputs were already at 0 V changed nothing and is only counted: it is what happens
-when the host idles between the start-pose reads and the move (the operator's
-confirmation), since every EXCHANGE arms the device's watchdog.
+Every other failure is a board fault: no reply to the last attempt (`BoardTimeoutError`,
+counting the discarded bytes and the attempts), a wrong sequence number, an ERROR reply,
+a reply flag saying the device clamped a code or its watchdog zeroed outputs the host
+had driven (`BoardError`). Before raising, the backend drops its input and tries ZERO;
+the message says whether that worked. A watchdog trip while the outputs were already at
+0 V changed nothing and is only counted: it is what happens when the host idles between
+the start-pose reads and the move (the operator's confirmation), since every EXCHANGE
+arms the device's watchdog.
 """
 
 from __future__ import annotations
@@ -220,7 +220,6 @@ class SerialBridgeBoard(BoardBase):
     ) -> None:
         self._link = link
         self._hello = hello
-        self._timeout = timeout_s
         #: how long each attempt at one EXCHANGE or ZERO waits (`reply_waits`)
         self.reply_waits = reply_waits(timeout_s, rig.control.period, rig.control.max_gap)
         self._ai = rig.daq.channels.ai
