@@ -13,18 +13,7 @@ from typing import Any
 import pytest
 
 from tests.service.live import Service, call, wait_until
-from tests.sim.runs import meta
-
-STOP_SIGNALS = [
-    signal.SIGTERM,
-    signal.SIGINT,
-    signal.SIGHUP,
-    signal.SIGQUIT,
-    signal.SIGUSR1,
-    signal.SIGUSR2,
-    signal.SIGALRM,
-    signal.SIGPIPE,
-]
+from tests.sim.runs import STOP_SIGNALS, meta
 
 
 def gone(pid: int) -> bool:

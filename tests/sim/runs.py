@@ -21,6 +21,18 @@ RUN = (sys.executable, "-m", "prctl", "run")
 THESIS_POINT = ("--x", "0.1378", "--y", "0.1378")
 #: `prctl run` of the thesis's prototype set point, for the tests that start it themselves
 PROTOTYPE_MOVE: tuple[str, ...] = (*RUN, "--rig", "prototype", *THESIS_POINT)
+#: the signals issue 12 names as ways out of a move, written here as the contract, not
+#: imported from the code that handles them
+STOP_SIGNALS = (
+    signal.SIGINT,
+    signal.SIGTERM,
+    signal.SIGHUP,
+    signal.SIGQUIT,
+    signal.SIGUSR1,
+    signal.SIGUSR2,
+    signal.SIGALRM,
+    signal.SIGPIPE,
+)
 #: a move in real time (virtual time runs the longest, 60 s, in well under a second, too
 #: close to a signal's delivery on a loaded machine), 10 s so that a signal sent once it
 #: runs arrives mid-move; SCHED_FIFO where permitted keeps the load from aborting it first

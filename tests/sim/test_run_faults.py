@@ -14,7 +14,16 @@ import pytest
 
 from prctl.config_files import shipped_dir
 from prctl.records.listing import outcome_from_record
-from tests.sim.runs import LONG_MOVE, LONG_POINT, RUN, LiveRun, meta, run_cli, samples
+from tests.sim.runs import (
+    LONG_MOVE,
+    LONG_POINT,
+    RUN,
+    STOP_SIGNALS,
+    LiveRun,
+    meta,
+    run_cli,
+    samples,
+)
 from tests.unit.cli import one_error_line
 
 FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
@@ -68,19 +77,7 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     ("signum", "code"),
-    [(signal.SIGINT, 130)]
-    + [
-        (signum, 1)
-        for signum in (
-            signal.SIGTERM,
-            signal.SIGHUP,
-            signal.SIGQUIT,
-            signal.SIGUSR1,
-            signal.SIGUSR2,
-            signal.SIGALRM,
-            signal.SIGPIPE,
-        )
-    ],
+    [(signum, 130 if signum == signal.SIGINT else 1) for signum in STOP_SIGNALS],
 )
 def test_a_signal_mid_move_stops_it_with_the_record_kept(
     tmp_path: Path, signum: signal.Signals, code: int

@@ -34,6 +34,7 @@ from prctl.boards.registry import BoardUrl, open_board
 from prctl.clock import MonotonicClock
 from prctl.config import RigConfig
 from prctl.errors import PrctlError, ServiceError
+from prctl.runner.abort import STOP_SIGNALS
 from prctl.service.api_process import PUBLISHED_AT, fork_api
 from prctl.service.controller import Controller, MoveSettings
 from prctl.service.listener import api_listener
@@ -45,16 +46,6 @@ from prctl.service.systemd import Notifier, listen_sockets
 
 log = logging.getLogger("prctl.service")
 
-STOP_SIGNALS = {
-    signal.SIGTERM,
-    signal.SIGINT,
-    signal.SIGHUP,
-    signal.SIGQUIT,
-    signal.SIGUSR1,
-    signal.SIGUSR2,
-    signal.SIGALRM,
-    signal.SIGPIPE,
-}
 #: how long stopping waits for the move's exit path; below the unit's TimeoutStopSec
 STOP_TIMEOUT_S = 8.0
 #: how often the main thread checks that the control thread and the API process live
