@@ -7,8 +7,11 @@ answers, so that every message crossing the channel is counted.
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
 import socket
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -128,28 +131,47 @@ def test_status_comes_from_the_snapshot_with_the_inputs_aged(
     assert fake.received == []
 
 
-def test_a_snapshot_written_by_another_process_is_never_read_torn() -> None:
+#: how many times the writer is stopped, each time most likely mid-write
+WRITER_STOPS = 5
+
+
+def test_a_snapshot_is_never_read_torn_even_from_a_writer_stopped_mid_write() -> None:
     snapshot = Snapshot()
     stop = multiprocessing.get_context("fork").Event()
 
     def write() -> None:
+        # back to back, so that the writer is mid-copy nearly always: each read overlaps
+        # a write, and a stop of the process most likely holds the block torn
         n = 0
         while not stop.is_set():
             n += 1
             snapshot.publish(bytes([n % 251]) * (SIZE - 64 - n % 1000))
 
+    def preempt(pid: int) -> None:
+        # as a loaded machine's scheduler may do to a writer: off the CPU for 0.2 s
+        for _ in range(WRITER_STOPS):
+            time.sleep(0.05)
+            os.kill(pid, signal.SIGSTOP)
+            time.sleep(0.2)
+            os.kill(pid, signal.SIGCONT)
+
     writer = multiprocessing.get_context("fork").Process(target=write)
     writer.start()
+    assert writer.pid is not None
+    preempting = threading.Thread(target=preempt, args=(writer.pid,))
+    preempting.start()
     try:
         read = 0
-        while read < 5000:
+        while preempting.is_alive():
             payload = snapshot.read()
             if payload:
                 assert payload == payload[:1] * len(payload)
                 read += 1
     finally:
+        preempting.join()
         stop.set()
         writer.join(5)
+    assert read > WRITER_STOPS
     assert writer.exitcode == 0
 
 

@@ -5,7 +5,9 @@ progress snapshot of a move); the API process reads it for every `status` reques
 without a word to the loop process, so no number or rate of requests costs the loop
 anything. A sequence counter guards the block (a seqlock): the writer makes it odd,
 writes, makes it even; a reader copies and retries when the counter moved or was odd,
-so the writer never waits for a reader.
+so the writer never waits for a reader. A reader waits for a time, not a number of
+tries: a writer preempted mid-copy on a loaded machine holds the block odd for as long as
+the scheduler keeps it off a CPU, which a count of fast retries can outlast.
 """
 
 from __future__ import annotations
@@ -18,8 +20,13 @@ import time
 #: room for the status JSON (with the last move's outcome it is about 2 KiB)
 SIZE = 64 * 1024
 _HEADER = struct.Struct("=QI")  # sequence, payload length
-#: a reader gives up after this many torn copies in a row (the writer is far slower)
-READ_ATTEMPTS = 1000
+#: a reader gives up when the block has stayed torn this long (a writer holds it for
+#: microseconds, or for a preemption of tens of milliseconds)
+READ_TIMEOUT_S = 1.0
+#: torn copies retried at once before the reader sleeps between tries, so that a reader
+#: waiting out a preempted writer does not keep a CPU from it
+SPIN_ATTEMPTS = 100
+_NAP_S = 1e-4
 
 
 class SnapshotTooLargeError(ValueError):
@@ -46,14 +53,18 @@ class Snapshot:
 
     def read(self) -> bytes:
         """The latest snapshot (empty before the first), never a torn one."""
-        for _ in range(READ_ATTEMPTS):
+        deadline = time.monotonic() + READ_TIMEOUT_S
+        attempt = 0
+        while True:
             before, length = _HEADER.unpack_from(self._map, 0)
             payload = self._map[_HEADER.size : _HEADER.size + length]
             after, _ = _HEADER.unpack_from(self._map, 0)
             if before == after and before % 2 == 0:
                 return payload
-            time.sleep(0)
-        raise TimeoutError(f"no consistent snapshot in {READ_ATTEMPTS} reads")
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"no consistent snapshot within {READ_TIMEOUT_S:g} s")
+            attempt += 1
+            time.sleep(0 if attempt < SPIN_ATTEMPTS else _NAP_S)
 
     def close(self) -> None:
         self._map.close()
