@@ -7,6 +7,7 @@ from typing import Any
 
 import pytest
 
+from tests.sim.runs import PATIENT, prototype_variant
 from tests.synthrun import MakeRun, synthesise_run
 
 
@@ -19,3 +20,9 @@ def make_run(tmp_path: Path) -> MakeRun:
         return synthesise_run(tmp_path / f"run-{next(count)}", **options)
 
     return make
+
+
+@pytest.fixture(scope="session")
+def patient_rig(tmp_path_factory: pytest.TempPathFactory) -> str:
+    """The prototype rig that rides out a loaded machine's stalls (tests.sim.runs.PATIENT)."""
+    return str(prototype_variant(tmp_path_factory.mktemp("rig") / "patient.toml", PATIENT))

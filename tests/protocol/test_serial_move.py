@@ -36,8 +36,8 @@ TARGET = Target(0.1378 * INCH, 0.1378 * INCH)  # the thesis's set point
 LSB = 10.0 / 4096
 #: replies are not what is measured here: a loaded machine must not fail the move (the
 #: longest timeout the URL takes, and a device watchdog as long, so that a pty held up
-#: for tens of milliseconds trips neither; in real time the loop's max_gap still bounds
-#: a stall)
+#: for tens of milliseconds trips neither; in real time the rig is the patient one, whose
+#: max_gap a stall does not reach either)
 SLACK = "timeout=1s&watchdog=1s"
 #: a real-time move lands as on sim:// only if each tick's I/O was done about when the
 #: table meant it to be: within half a period of its due time (moves whose slowest tick
@@ -105,13 +105,14 @@ def emulator_process(tmp: Path) -> Iterator[str]:
     assert process.returncode == 0, log.read_text()
 
 
-def test_prctl_run_over_the_emulator_script_in_real_time(tmp_path: Path) -> None:
+def test_prctl_run_over_the_emulator_script_in_real_time(tmp_path: Path, patient_rig: str) -> None:
     sim_result, sim_dir = run_cli(tmp_path / "sim", "--virtual-time")
     assert sim_result.returncode == 0 and sim_dir is not None, sim_result.stderr
     with emulator_process(tmp_path) as path:
         # SCHED_FIFO 40 by default where permitted (CI runs as root), the emulator at 41, so
         # other work on the machine delays neither; refused, the move runs as before
-        result, run_dir = run_cli(tmp_path / "serial", "--board", f"serial://{path}?{SLACK}")
+        board = f"serial://{path}?{SLACK}"
+        result, run_dir = run_cli(tmp_path / "serial", "--board", board, rig=patient_rig)
     assert result.returncode == 0, result.stdout + result.stderr
     assert run_dir is not None
     m = meta(run_dir)

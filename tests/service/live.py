@@ -1,7 +1,8 @@
 """`prctl serve` on the simulator in a subprocess, with a test acting as systemd.
 
 Moves run in real time (a service has no virtual time), so the rig here is the
-prototype with 50 start samples and a 0.2 s settle, and the moves are short
+prototype with 50 start samples, a 0.2 s settle and patient of a loaded machine's
+stalls (tests.sim.runs.PATIENT), and the moves are short
 (`MOVE_TIME`): a move takes about 1.3 s.
 """
 
@@ -19,7 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from prctl.config_files import shipped_dir
+from tests.sim.runs import PATIENT, prototype_variant
 
 MOVE_TIME = "1 s"
 SETTLE_S = 0.2
@@ -27,18 +28,14 @@ THESIS = {"x": "0.1378", "y": "0.1378"}  # TRQJOHN.C's set point (in)
 
 
 def fast_rig(directory: Path) -> Path:
-    """The prototype as rig `fast`: quick start pose, short settle."""
-    text = (shipped_dir() / "prototype.toml").read_text()
-    for old, new in (
-        ('name = "prototype"', 'name = "fast"'),
-        ("start_samples = 2500", "start_samples = 50"),
-        ('settle_time = "1 s"', f'settle_time = "{SETTLE_S} s"'),
-    ):
-        assert old in text
-        text = text.replace(old, new)
-    path = directory / "fast.toml"
-    path.write_text(text)
-    return path
+    """The prototype as rig `fast`: quick start pose, short settle, patient of stalls."""
+    changes = {
+        'name = "prototype"': 'name = "fast"',
+        "start_samples = 2500": "start_samples = 50",
+        'settle_time = "1 s"': f'settle_time = "{SETTLE_S} s"',
+        **PATIENT,
+    }
+    return prototype_variant(directory / "fast.toml", changes)
 
 
 class Notifications:

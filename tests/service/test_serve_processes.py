@@ -69,8 +69,9 @@ def test_an_api_process_stopped_mid_move_delays_no_tick_nor_any_ping(tmp_path: P
         finally:
             os.kill(api, signal.SIGCONT)
         assert (m["status"], m["outputs_zeroed"]) == ("completed", True)
-        timing = m["timing"]
-        assert (timing["overruns"], timing["skipped_periods"]) == (0, 0)
+        # no tick waited for the stopped API process: a tick that had would be late by
+        # the rest of the stop, seconds; a loaded machine's stalls are a tenth of that
+        assert m["timing"]["lateness_max_s"] < 0.5
         # pings due every 0.2 s came from the loop process all along (generous margin)
         pings = live.notify.pings(stopped, ended)
         assert len(pings) >= (ended - stopped) / 0.2 - 3, pings

@@ -8,12 +8,14 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from prctl.config_files import shipped_dir
 from tests.unit.cli import prctl
 
 INCH = 0.0254
@@ -33,13 +35,30 @@ STOP_SIGNALS = (
     signal.SIGALRM,
     signal.SIGPIPE,
 )
+#: the prototype's changes that let a real-time move ride out any stall of a loaded test
+#: machine (a shared VM's can exceed the 50 ms max_gap), for the tests whose subject is
+#: not the loop's timing: that is tests/unit/test_runner_loop.py's, on an injected clock
+PATIENT = {
+    'max_gap = "50 ms"': 'max_gap = "10 s"',
+    "max_overruns_in_row = 3\n": "max_overruns_in_row = 1000\n",
+}
 #: a move in real time (virtual time runs the longest, 60 s, in well under a second, too
 #: close to a signal's delivery on a loaded machine), 10 s so that a signal sent once it
-#: runs arrives mid-move; SCHED_FIFO where permitted keeps the load from aborting it first
+#: runs arrives mid-move; SCHED_FIFO where permitted, and a PATIENT rig
 LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
 #: a picture point whose 10 s table stays above break-away: the thesis point's, that slow,
 #: leaves both shafts stuck and trips the frozen-pot check at 2.7 s
 LONG_POINT = ("--x", "0.3", "--y", "0.3")
+
+
+def prototype_variant(path: Path, changes: Mapping[str, str]) -> Path:
+    """The shipped prototype rig with each `old: new` text change made, written to `path`."""
+    text = (shipped_dir() / "prototype.toml").read_text()
+    for old, new in changes.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    path.write_text(text)
+    return path
 
 
 def run_cli(

@@ -19,10 +19,13 @@ from tests.unit.cli import one_error_line
 DISK = "2m"
 
 
-def test_a_disk_filled_mid_move_ends_the_record_failed_and_final(tmp_path: Path) -> None:
+def test_a_disk_filled_mid_move_ends_the_record_failed_and_final(
+    tmp_path: Path, patient_rig: str
+) -> None:
     with tmpfs(tmp_path / "disk", DISK) as disk:
-        # SCHED_FIFO where permitted: a loaded machine must not abort the move first
-        run = LiveRun(disk / "runs", "--move-time", "2", "--rt-priority", "10")
+        # SCHED_FIFO where permitted, and a patient rig: a loaded machine must not abort
+        # the move first
+        run = LiveRun(disk / "runs", "--move-time", "2", "--rt-priority", "10", rig=patient_rig)
         run_dir = run.wait_for_loop()
         time.sleep(1.0)  # a batch of rows or two on disk, then no room for more
         fill(disk)

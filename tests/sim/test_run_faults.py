@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.config_files import shipped_dir
 from prctl.records.listing import outcome_from_record
 from tests.sim.runs import (
     LONG_MOVE,
@@ -80,9 +79,9 @@ def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:
     [(signum, 130 if signum == signal.SIGINT else 1) for signum in STOP_SIGNALS],
 )
 def test_a_signal_mid_move_stops_it_with_the_record_kept(
-    tmp_path: Path, signum: signal.Signals, code: int
+    tmp_path: Path, patient_rig: str, signum: signal.Signals, code: int
 ) -> None:
-    run = LiveRun(tmp_path, *LONG_MOVE, point=LONG_POINT)
+    run = LiveRun(tmp_path, *LONG_MOVE, rig=patient_rig, point=LONG_POINT)
     run_dir = run.wait_for_loop()
     time.sleep(0.5)
     run.signal(signum)
@@ -108,9 +107,9 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
     ],
 )
 def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
-    tmp_path: Path, shell: str
+    tmp_path: Path, patient_rig: str, shell: str
 ) -> None:
-    command = [*RUN, "--rig", "prototype", *LONG_POINT, "--yes", "--runs-dir", str(tmp_path)]
+    command = [*RUN, "--rig", patient_rig, *LONG_POINT, "--yes", "--runs-dir", str(tmp_path)]
     command += LONG_MOVE
     result = subprocess.run(
         ["bash", "-c", shell, "prctl", *command],
@@ -119,7 +118,7 @@ def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
         text=True,
         timeout=120,
     )
-    assert result.returncode == 0, result.stderr
+    assert result.returncode == 0, result.stdout + result.stderr
     assert "Traceback" not in result.stderr and "Error" not in result.stderr, result.stderr
     (run_dir,) = tmp_path.iterdir()
     m = meta(run_dir)
@@ -132,16 +131,11 @@ def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
     )
 
 
-def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path) -> None:
+def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path, patient_rig: str) -> None:
     # In real time, so that "a second" is the writer's. What is tested is the record a
-    # kill leaves, not the loop's timing: a rig that tolerates any gap, so that a loaded
-    # test machine never ends the move before the kill does.
-    text = (shipped_dir() / "prototype.toml").read_text()
-    assert 'max_gap = "50 ms"' in text and "max_overruns_in_row = 3\n" in text
-    text = text.replace('max_gap = "50 ms"', 'max_gap = "10 s"')
-    rig = tmp_path / "patient.toml"
-    rig.write_text(text.replace("max_overruns_in_row = 3\n", "max_overruns_in_row = 1000\n"))
-    run = LiveRun(tmp_path / "runs", "--move-time", "10", rig=str(rig), point=LONG_POINT)
+    # kill leaves, not the loop's timing: a patient rig, so that a loaded test machine
+    # never ends the move before the kill does.
+    run = LiveRun(tmp_path / "runs", "--move-time", "10", rig=patient_rig, point=LONG_POINT)
     run_dir = run.wait_for_loop()
     time.sleep(2.5)
     assert outcome_from_record(run_dir) is None  # the move runs: no outcome yet

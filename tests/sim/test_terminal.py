@@ -25,9 +25,10 @@ import pytest
 from tests.sim.runs import LONG_MOVE, LONG_POINT, RUN
 
 #: a 3 s move, long enough for the view to draw frames and for keys typed after the first
-#: to arrive mid-move; and one that lasts until the Ctrl-C (see tests.sim.runs.LONG_MOVE)
-SHORT_MOVE = (*RUN, "--rig", "prototype", *LONG_POINT, "--move-time", "3", "--rt-priority", "10")
-CTRL_C_MOVE = (*RUN, "--rig", "prototype", *LONG_POINT, *LONG_MOVE)
+#: to arrive mid-move; and one that lasts until the Ctrl-C (see tests.sim.runs.LONG_MOVE);
+#: both on the patient rig
+SHORT_MOVE = (*LONG_POINT, "--move-time", "3", "--rt-priority", "10")
+CTRL_C_MOVE = (*LONG_POINT, *LONG_MOVE)
 _ESCAPE = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b\][^\x07]*\x07|\x1b[=>]")
 FIELDS = ("tick ", "measured", "set point", "D/A command", "theta", "xoa", "late max", "overruns")
 
@@ -88,9 +89,9 @@ class Terminal:
 
 @pytest.mark.parametrize("columns", [80, 200])
 def test_the_live_view_fits_any_width_and_keys_typed_meanwhile_do_not_show(
-    tmp_path: Path, columns: int
+    tmp_path: Path, patient_rig: str, columns: int
 ) -> None:
-    term = Terminal((*SHORT_MOVE, "--runs-dir", str(tmp_path)), columns)
+    term = Terminal((*RUN, "--rig", patient_rig, *SHORT_MOVE, "--runs-dir", str(tmp_path)), columns)
     try:
         term.read_until(b"[y/N]: ")  # with its last space: an answer typed earlier is echoed first
         prompt = term.lines(term.output)
@@ -120,8 +121,10 @@ def test_the_live_view_fits_any_width_and_keys_typed_meanwhile_do_not_show(
     assert any(line == "completed" for line in view)
 
 
-def test_ctrl_c_leaves_no_copy_of_the_view_and_restores_the_terminal(tmp_path: Path) -> None:
-    term = Terminal((*CTRL_C_MOVE, "--runs-dir", str(tmp_path)), 80)
+def test_ctrl_c_leaves_no_copy_of_the_view_and_restores_the_terminal(
+    tmp_path: Path, patient_rig: str
+) -> None:
+    term = Terminal((*RUN, "--rig", patient_rig, *CTRL_C_MOVE, "--runs-dir", str(tmp_path)), 80)
     try:
         term.read_until(b"[y/N]: ")
         term.type("y\n")
