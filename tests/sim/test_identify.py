@@ -247,27 +247,16 @@ def test_a_fault_ends_the_experiment_like_a_move(
     assert m["status"] == status and m["reason"].startswith(reason), m["reason"]
 
 
-IDENTIFY = (
-    sys.executable,
-    "-m",
-    "prctl",
-    "identify",
-    "--rig",
-    "prototype",
-    "--yes",
-    "--virtual-time",
-)
-
-
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])
 def test_a_signal_ends_the_experiment_like_a_move(
-    tmp_path: Path, signum: signal.Signals, code: int
+    tmp_path: Path, patient_rig: str, signum: signal.Signals, code: int
 ) -> None:
-    # in virtual time (a loaded machine would miss real-time deadlines first), the
-    # experiment's 40 s still take a second or more of wall time: the signal comes as it plays
+    # in real time, on the patient rig: in virtual time the experiment's 40 s play in
+    # a third of a wall second, which a loaded machine can let pass before the signal
     process = subprocess.Popen(
         [
-            *IDENTIFY,
+            *(sys.executable, "-m", "prctl", "identify", "--rig", patient_rig, "--yes"),
+            *("--rt-priority", "10"),
             "--write",
             str(tmp_path / "identified.toml"),
             "--runs-dir",

@@ -6,6 +6,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import time
+import warnings
 from datetime import datetime
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 
 from prctl.records.listing import outcome_from_record
+from prctl.records.reader import load_run
 from tests.sim.runs import (
     LONG_MOVE,
     LONG_POINT,
@@ -91,9 +93,11 @@ def test_a_signal_mid_move_stops_it_with_the_record_kept(
     assert m["status"] == "aborted" and m["reason"] == f"{signum.name} received"
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
-    # stopped mid-move at a tick boundary, every tick before it on disk
+    # stopped mid-move at a tick boundary, every tick before it on disk: each period
+    # either ran or, a loaded machine's stall past it, was skipped and counted
     assert 0 < len(s["t_s"]) == m["timing"]["ticks"] < 1_000
-    assert s["k"].tolist() == list(range(len(s["k"])))
+    assert s["k"][0] == 0 and np.all(np.diff(s["k"]) >= 1)
+    assert np.sum(np.diff(s["k"]) - 1) <= m["timing"]["skipped_periods"]
     assert str(run_dir) in out and f"aborted: {signum.name} received" in out
 
 
@@ -145,7 +149,9 @@ def test_a_killed_run_leaves_all_but_its_last_second(tmp_path: Path, patient_rig
     m = meta(run_dir)
     assert m["status"] == "running" and m["outputs_zeroed"] is False, m["reason"]
     started = datetime.fromisoformat(m["times"]["started"])
-    s = samples(run_dir)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a kill mid-write may cut the last row
+        s = load_run(run_dir).samples
     ran_s = (killed - started).total_seconds()
     assert s["t_s"][-1] > ran_s - 1.0 - 0.1  # at most a second lost (+ the loop's lead)
     assert np.all(np.diff(s["k"]) >= 1)

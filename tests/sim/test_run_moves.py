@@ -147,10 +147,10 @@ def test_run_refuses_one_coordinate_alone(tmp_path: Path, given: str, missing: s
     [((), 40), (("--rt-priority", "12"), 12), (("--no-rt",), None)],
 )
 def test_real_time_is_asked_for_by_default_in_real_time(
-    tmp_path: Path, args: tuple[str, ...], requested: int | None
+    tmp_path: Path, patient_rig: str, args: tuple[str, ...], requested: int | None
 ) -> None:
     # A short move in real time: the default asks for SCHED_FIFO 40 and mlockall.
-    result, run_dir = run_cli(tmp_path, "--move-time", "0.2", *args)
+    result, run_dir = run_cli(tmp_path, "--move-time", "0.2", *args, rig=patient_rig)
     assert result.returncode == 0, result.stderr
     assert run_dir is not None
     rt = meta(run_dir)["rt"]
