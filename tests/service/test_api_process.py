@@ -107,7 +107,10 @@ def test_while_a_move_is_handed_over_others_are_busy_here(
     fake.publish(status())
     first = threading.Thread(target=link.move, args=(Target(0.0, 0.0), "feedforward", None, "a"))
     first.start()
-    threading.Event().wait(0.2)  # the first is in the loop's hands
+    deadline = time.monotonic() + 10
+    while not fake.received:  # the first is in the loop's hands
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
     with pytest.raises(RequestError, match="being handed over"):
         link.zero()
     fake.release.set()

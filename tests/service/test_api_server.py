@@ -61,6 +61,16 @@ def server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
 
 
 @pytest.fixture
+def held_server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
+    """Small caps, and deadlines long enough that held connections stay held while a
+    loaded machine runs the test's exchanges."""
+    with serving(
+        tmp_path, deadline=10.0, max_connections=4, reserved=2, reserved_deadline=10.0
+    ) as served:
+        yield served
+
+
+@pytest.fixture
 def roomy_server(tmp_path: Path) -> Iterator[tuple[str, Recorder]]:
     """The service's caps: a slow machine's lingering connection threads find room."""
     with serving(tmp_path) as served:
@@ -185,12 +195,12 @@ def hold(path: str, count: int) -> list[socket.socket]:
 
 
 def test_with_every_ordinary_slot_held_status_and_abort_are_still_served(
-    server: tuple[str, Recorder],
+    held_server: tuple[str, Recorder],
 ) -> None:
-    path, recorder = server
+    path, recorder = held_server
     held = hold(path, 4)
     try:
-        time.sleep(0.2)  # the four are accepted into the ordinary slots
+        time.sleep(1.0)  # the four are accepted into the ordinary slots
         assert exchange(path, b'{"op":"abort"}\n') == [{"ok": True, "op": "abort"}]
         assert exchange(path, b'{"op":"status"}\n') == [{"ok": True, "op": "status"}]
         (reply,) = exchange(path, b'{"op":"zero"}\n')
@@ -202,14 +212,14 @@ def test_with_every_ordinary_slot_held_status_and_abort_are_still_served(
 
 
 def test_with_the_reserved_slots_held_too_the_longest_waiting_is_hung_up(
-    server: tuple[str, Recorder],
+    held_server: tuple[str, Recorder],
 ) -> None:
-    path, _ = server
+    path, _ = held_server
     held = hold(path, 4)
     try:
-        time.sleep(0.2)
+        time.sleep(1.0)
         squatters = hold(path, 2)  # the two reserved slots
-        time.sleep(0.1)
+        time.sleep(1.0)
         assert exchange(path, b'{"op":"abort"}\n') == [{"ok": True, "op": "abort"}]
         squatters[0].settimeout(5)
         assert squatters[0].recv(100) == b""  # the oldest made room
@@ -244,7 +254,7 @@ def test_a_handler_exception_is_an_error_reply(tmp_path: Path) -> None:
 
 @settings(
     max_examples=150,
-    deadline=None,
+    # the server is shared by the examples on purpose; the profile's too_slow as well
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
 @given(st.binary(max_size=2000))
@@ -260,7 +270,7 @@ FIELD_VALUES = st.one_of(
 )
 
 
-@settings(max_examples=200, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=200)
 @given(
     st.sampled_from(["move", "status", "abort", "zero", "runs", "fly"]),
     st.dictionaries(

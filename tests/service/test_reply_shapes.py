@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from prctl.cli.status import status_lines
@@ -149,7 +149,7 @@ def _broken(data: st.DataObject, doc: Any) -> Any:
     return [*doc[:i], _broken(data, doc[i]), *doc[i + 1 :]]
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400)
 @given(data=st.data(), op=st.sampled_from(sorted(VALID)))
 def test_a_broken_field_is_caught_before_a_client_reads_it(data: st.DataObject, op: str) -> None:
     reply = _broken(data, {"ok": True, **data.draw(st.sampled_from(VALID[op]))})
@@ -160,7 +160,7 @@ def test_a_broken_field_is_caught_before_a_client_reads_it(data: st.DataObject, 
     _read_as_a_client_does(op, checked)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300)
 @given(op=st.sampled_from(sorted(VALID)), raw=st.binary(max_size=300) | JSON.map(line))
 def test_arbitrary_bytes_are_a_reply_or_a_clients_error(op: str, raw: bytes) -> None:
     try:

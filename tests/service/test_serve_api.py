@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tests.service.live import Service, wait_until
@@ -60,13 +60,14 @@ def test_abort_mid_move_stops_it_and_zeroes_the_outputs(service: Service) -> Non
     reply = service.call("abort")
     assert reply == {"ok": True, "aborting": True, "run_dir": str(run_dir)}
     idle_from = time.monotonic()
-    last = service.wait_idle(timeout=2)["last"]
+    last = service.wait_idle(timeout=10)["last"]
     assert (last["dir"], last["status"], last["exit_code"]) == (str(run_dir), "aborted", 1)
     m = meta(run_dir)
     assert m["status"] == "aborted" and m["reason"] == "abort requested over the API"
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
-    assert 40 < len(s["t_s"]) < 100  # stopped at 0.5 s of a 2 s table
+    # stopped mid-move, after the 0.5 s the test waited (skipped periods have no row)
+    assert 0.4 < s["t_s"][-1] and len(s["t_s"]) < m["timing"]["table_ticks"]
     assert np.abs(s["ao0_v"][-5:]).max() > 0.1  # it was driving when it stopped
 
     # The D/A loop-back channels, read by the idle service after the move: 0 V.
@@ -150,12 +151,7 @@ def test_garbage_during_a_move_neither_kills_the_service_nor_disturbs_the_move(
     path = str(service.socket)
     sent = 0
 
-    @settings(
-        max_examples=200,
-        deadline=None,
-        database=None,
-        suppress_health_check=[HealthCheck.too_slow],
-    )
+    @settings(max_examples=200, database=None)
     @given(GARBAGE)
     def hammer(garbage: bytes) -> None:
         nonlocal sent

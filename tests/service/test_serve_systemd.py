@@ -20,9 +20,11 @@ INTERVAL_S = 0.5
 def assert_regular(pings: list[float], least: int) -> None:
     assert len(pings) >= least, pings
     gaps = np.diff(pings)
-    # due every interval; late by at most a tick (moving) or a wake-up (idle)
-    assert np.all(gaps > INTERVAL_S - 0.03), gaps
-    assert np.all(gaps < INTERVAL_S + 0.1), gaps
+    # due every interval, timed here as they arrive: a ping received late by a loaded
+    # machine makes its gap longer and the next one shorter; one missed or sent twice
+    # still shows (a gap of twice the interval, or of nothing)
+    assert np.all(gaps > INTERVAL_S - 0.15), gaps
+    assert np.all(gaps < INTERVAL_S + 0.25), gaps
 
 
 def test_ready_then_regular_pings_while_idle_and_during_a_move(service: Service) -> None:
@@ -65,7 +67,8 @@ def test_sigterm_mid_move_aborts_it_keeps_the_record_and_exits_0(tmp_path: Path)
     finally:
         live.kill()
     assert code == 0, live.output()
-    lines = [line for _, line in live.notify.lines(signalled)]
+    # the watchdog's pings go on until the end, and one may come first
+    lines = [line for _, line in live.notify.lines(signalled) if line != "WATCHDOG=1"]
     assert lines[:2] == [
         "STOPPING=1",
         "STATUS=stopping (SIGTERM): aborting any move, zeroing the outputs",
@@ -76,7 +79,8 @@ def test_sigterm_mid_move_aborts_it_keeps_the_record_and_exits_0(tmp_path: Path)
     assert m["reason"] == "SIGTERM received: the service is stopping"
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
-    assert 30 < len(s["t_s"]) < m["timing"]["table_ticks"]  # stopped mid-move
+    # stopped mid-move, after the 0.5 s the test waited (skipped periods have no row)
+    assert 0.4 < s["t_s"][-1] and len(s["t_s"]) < m["timing"]["table_ticks"]
     assert "stopped: outputs zeroed" in live.output()[1]
 
 
