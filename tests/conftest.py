@@ -6,9 +6,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 from tests.sim.runs import PATIENT, prototype_variant
 from tests.synthrun import MakeRun, synthesise_run
+
+# A shared, loaded machine makes an example now and then far slower than its replay,
+# which a deadline calls flaky: the properties are checked here, their speed in
+# scripts/bench_*.py (and, with a margin, in the tests that time a refusal).
+settings.register_profile(
+    "shared-machine", deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.load_profile("shared-machine")
 
 
 @pytest.fixture

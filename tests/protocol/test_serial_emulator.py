@@ -231,7 +231,10 @@ def test_prctl_zero_zeroes_a_bridge_left_driven() -> None:
     """The service's stop hook, on a bridge whose outputs an earlier host left driven."""
     with SerialEmulator(prototype(), MonotonicClock()) as emulator:
         port = serial.serial_for_url(emulator.path, baudrate=1_000_000, timeout=2.0)
-        ask(port, ref_frame(0, 0x02, bytes.fromhex("FF 0B 00 04")), 20)  # +2.5 V, -2.5 V
+        # the longest watchdog (1000 ms), so that the outputs are still driven when
+        # checked below, however late a loaded machine lets the test look
+        assert ask(port, ref_frame(0, 0x04, bytes.fromhex("E8 03")), 9)[4] == 0x84  # its reply
+        ask(port, ref_frame(1, 0x02, bytes.fromhex("FF 0B 00 04")), 20)  # +2.5 V, -2.5 V
         port.close()
         assert emulator.outputs == pytest.approx((2.5, -2.5), abs=LSB)
         result = prctl("zero", "--board", f"serial://{emulator.path}{SLACK}")

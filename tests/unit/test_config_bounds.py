@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from prctl.config import load_rig, validate_rig
@@ -269,7 +269,7 @@ def _finite_everywhere(value: object) -> bool:
     return True
 
 
-@settings(max_examples=300, deadline=500, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=300)
 @given(st.lists(st.tuples(st.sampled_from(LEAVES), VALUES), min_size=1, max_size=3))
 def test_any_edited_config_loads_finite_or_is_one_config_error_line(
     edits: list[tuple[tuple[str | int, ...], object]],

@@ -91,10 +91,17 @@ def test_meta_says_running_and_samples_reach_disk_during_the_move(
 
     def peek(p: Progress) -> None:
         if p.stage == "move" and p.tick == 200 and p.run_dir:
-            time.sleep(0.8)  # wall time: the writer thread flushes every 0.5 s
             run_dir = Path(p.run_dir)
+
+            def rows() -> int:
+                return len((run_dir / "samples.csv").read_text().splitlines()) - 1
+
+            # wall time: the writer thread flushes every 0.5 s, later on a loaded machine
+            deadline = time.monotonic() + 10
+            while rows() < 150 and time.monotonic() < deadline:
+                time.sleep(0.05)
             seen["meta"] = read_meta(run_dir)
-            seen["rows"] = len((run_dir / "samples.csv").read_text().splitlines()) - 1
+            seen["rows"] = rows()
 
     result, _ = move(rig, tmp_path, progress=peek)
     assert result.status == "completed"

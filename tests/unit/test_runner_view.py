@@ -27,7 +27,10 @@ def test_plain_view_logs_the_latest_progress_about_once_a_second() -> None:
         view.update(Progress("planned"))
         time.sleep(0.12)
         view.update(p)
-        time.sleep(0.2)
+        deadline = time.monotonic() + 10  # a loaded machine may draw late
+        while not out.getvalue() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(0.12)  # room for a second line, which must not come
     lines = out.getvalue().splitlines()
     assert lines == [progress_line(p)]  # once per new snapshot, none before the move
     assert "tick 100/461" in lines[0] and "theta -0.01000 rad (set -0.01100)" in lines[0]

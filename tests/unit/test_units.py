@@ -193,7 +193,7 @@ def _unit_expressions(draw: st.DrawFn, depth: int = 0) -> str:
     return terms[0] + "".join(op + term for op, term in zip(ops, terms[1:], strict=True))
 
 
-@settings(max_examples=300, deadline=200)
+@settings(max_examples=300)
 @given(
     st.floats(min_value=-1e6, max_value=1e6, allow_nan=False).filter(lambda v: v != 0),
     _unit_expressions(),
@@ -213,7 +213,7 @@ def test_the_grammar_agrees_with_pint_on_what_it_reads(number: float, unit: str)
 _TOKENS = ["1", "-2.5e3", "9", "**", "^", "*", "/", "(", ")", " ", "m", "in", "s", "x", "e"]
 
 
-@settings(max_examples=500, deadline=200)
+@settings(max_examples=500)
 @given(
     st.text(max_size=100)
     | st.lists(st.sampled_from(_TOKENS), max_size=30).map("".join)
