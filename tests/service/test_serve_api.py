@@ -66,8 +66,9 @@ def test_abort_mid_move_stops_it_and_zeroes_the_outputs(service: Service) -> Non
     assert m["status"] == "aborted" and m["reason"] == "abort requested over the API"
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
-    # stopped mid-move, after the 0.5 s the test waited (skipped periods have no row)
-    assert 0.4 < s["t_s"][-1] and len(s["t_s"]) < m["timing"]["table_ticks"]
+    # stopped mid-move, after most of the 0.5 s the test waited from the move's reply
+    # (sent just before tick 0; skipped periods have no row, so time, not rows)
+    assert 0.3 < s["t_s"][-1] and len(s["t_s"]) < m["timing"]["table_ticks"]
     assert np.abs(s["ao0_v"][-5:]).max() > 0.1  # it was driving when it stopped
 
     # The D/A loop-back channels, read by the idle service after the move: 0 V.

@@ -79,8 +79,9 @@ def test_sigterm_mid_move_aborts_it_keeps_the_record_and_exits_0(tmp_path: Path)
     assert m["reason"] == "SIGTERM received: the service is stopping"
     assert m["outputs_zeroed"] is True
     s = samples(run_dir)
-    # stopped mid-move, after the 0.5 s the test waited (skipped periods have no row)
-    assert 0.4 < s["t_s"][-1] and len(s["t_s"]) < m["timing"]["table_ticks"]
+    # stopped mid-move, after most of the 0.5 s the test waited from the move's reply
+    # (sent just before tick 0; skipped periods have no row, so time, not rows)
+    assert 0.3 < s["t_s"][-1] and len(s["t_s"]) < m["timing"]["table_ticks"]
     assert "stopped: outputs zeroed" in live.output()[1]
 
 
