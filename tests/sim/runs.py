@@ -46,6 +46,9 @@ PATIENT = {
 #: close to a signal's delivery on a loaded machine), 10 s so that a signal sent once it
 #: runs arrives mid-move; SCHED_FIFO where permitted, and a PATIENT rig
 LONG_MOVE = ("--move-time", "10", "--rt-priority", "10")
+#: a move in real time of 3 s, for what must happen while a move runs but not at a
+#: given moment of it: a view's frames, keys typed, a stream that closes
+SHORT_MOVE = ("--move-time", "3", "--rt-priority", "10")
 #: a picture point whose 10 s table stays above break-away: the thesis point's, that slow,
 #: leaves both shafts stuck and trips the frozen-pot check at 2.7 s
 LONG_POINT = ("--x", "0.3", "--y", "0.3")

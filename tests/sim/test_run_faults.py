@@ -19,6 +19,7 @@ from tests.sim.runs import (
     LONG_MOVE,
     LONG_POINT,
     RUN,
+    SHORT_MOVE,
     STOP_SIGNALS,
     LiveRun,
     meta,
@@ -114,9 +115,9 @@ def test_a_closed_or_broken_stdout_or_stderr_leaves_the_move_alone(
     tmp_path: Path, patient_rig: str, shell: str
 ) -> None:
     command = [*RUN, "--rig", patient_rig, *LONG_POINT, "--yes", "--runs-dir", str(tmp_path)]
-    # in real time, 3 s: the view's lines go on meeting the closed or broken stream
-    # throughout a move that outlasts the reader's going
-    command += ["--move-time", "3", "--rt-priority", "10"]
+    # the view's lines go on meeting the closed or broken stream throughout a move that
+    # outlasts the reader's going
+    command += SHORT_MOVE
     result = subprocess.run(
         ["bash", "-c", shell, "prctl", *command],
         stdin=subprocess.DEVNULL,

@@ -22,12 +22,11 @@ from pathlib import Path
 
 import pytest
 
-from tests.sim.runs import LONG_MOVE, LONG_POINT, RUN
+from tests.sim.runs import LONG_MOVE, LONG_POINT, RUN, SHORT_MOVE
 
-#: a 3 s move, long enough for the view to draw frames and for keys typed after the first
-#: to arrive mid-move; and one that lasts until the Ctrl-C (see tests.sim.runs.LONG_MOVE);
-#: both on the patient rig
-SHORT_MOVE = (*LONG_POINT, "--move-time", "3", "--rt-priority", "10")
+#: a move long enough for the view to draw frames and for keys typed after the first to
+#: arrive mid-move; and one that lasts until the Ctrl-C; both on the patient rig
+VIEWED_MOVE = (*LONG_POINT, *SHORT_MOVE)
 CTRL_C_MOVE = (*LONG_POINT, *LONG_MOVE)
 _ESCAPE = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b\][^\x07]*\x07|\x1b[=>]")
 FIELDS = ("tick ", "measured", "set point", "D/A command", "theta", "xoa", "late max", "overruns")
@@ -91,7 +90,9 @@ class Terminal:
 def test_the_live_view_fits_any_width_and_keys_typed_meanwhile_do_not_show(
     tmp_path: Path, patient_rig: str, columns: int
 ) -> None:
-    term = Terminal((*RUN, "--rig", patient_rig, *SHORT_MOVE, "--runs-dir", str(tmp_path)), columns)
+    term = Terminal(
+        (*RUN, "--rig", patient_rig, *VIEWED_MOVE, "--runs-dir", str(tmp_path)), columns
+    )
     try:
         term.read_until(b"[y/N]: ")  # with its last space: an answer typed earlier is echoed first
         prompt = term.lines(term.output)
