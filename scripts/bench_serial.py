@@ -41,13 +41,13 @@ def figures(times: list[float]) -> dict[str, float]:
 
 @contextmanager
 def emulated(rig: str) -> Iterator[str]:
-    """The emulator script's port, with the generous timeout that ignores the pty's stalls."""
+    """`scripts/serial_emulator.py --rig RIG` running, as the README starts it; its pty."""
     emulator = subprocess.Popen(
         [sys.executable, str(EMULATOR), "--rig", rig], stdout=subprocess.PIPE, text=True
     )
     try:
         assert emulator.stdout is not None
-        yield f"serial://{emulator.stdout.readline().strip()}?timeout=100ms"
+        yield emulator.stdout.readline().strip()
     finally:
         emulator.terminate()
         emulator.wait()
@@ -98,8 +98,9 @@ def main() -> None:
         if args.board is not None:
             result = measure(args.board, rig, args.ticks)
         else:
-            with emulated(args.rig) as url:
-                result = measure(url, rig, args.ticks)
+            # with a generous timeout, so that the pty's stalls are timed, not retried
+            with emulated(args.rig) as path:
+                result = measure(f"serial://{path}?timeout=100ms", rig, args.ticks)
     except PrctlError as exc:
         sys.exit(f"bench_serial: {exc}")
     print(json.dumps(result, indent=2))

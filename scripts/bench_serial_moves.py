@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from bench_loop import busy_processes
+from bench_serial import emulated
 
-EMULATOR = Path(__file__).with_name("serial_emulator.py")
 PRCTL = Path(sys.executable).with_name("prctl")
 
 
@@ -53,20 +53,8 @@ def main() -> None:
     parser.add_argument("--moves", type=int, default=3)
     parser.add_argument("--busy", type=int, default=1, help="busy processes during the moves")
     args = parser.parse_args()
-    with busy_processes(args.busy):
-        emulator = subprocess.Popen(
-            [sys.executable, str(EMULATOR), "--rig", "prototype"],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
-            text=True,
-        )
-        try:
-            assert emulator.stdout is not None
-            path = emulator.stdout.readline().strip()
-            moves = [one_move(path) for _ in range(args.moves)]
-        finally:
-            emulator.terminate()
-            emulator.wait()
+    with busy_processes(args.busy), emulated("prototype") as path:
+        moves = [one_move(path) for _ in range(args.moves)]
     completed = sum(m.get("status") == "completed" for m in moves)
     report = {"busy_processes": args.busy, "completed": completed, "moves": moves}
     print(json.dumps(report, indent=2))
