@@ -167,10 +167,12 @@ def steal_s() -> float:
 
 
 def pooled(lateness: list[float]) -> dict[str, float]:
-    ordered = sorted(lateness)
+    """p99 and max over many moves' ticks, p99 taken as each record takes its own
+    (`prctl.runner.stats`: interpolated)."""
+    values = np.array(lateness)
     return {
-        "lateness_p99_ms": ordered[int(len(ordered) * 0.99)] * 1e3,
-        "lateness_max_ms": ordered[-1] * 1e3,
+        "lateness_p99_ms": float(np.percentile(values, 99)) * 1e3,
+        "lateness_max_ms": float(values.max()) * 1e3,
     }
 
 
