@@ -97,7 +97,9 @@ def plan_move(
 
     Raises `UnreachableError` when the path leaves the link's reach or the travel limits.
     """
-    _check_pose_in_travel(start, theta_travel, xoa_travel)
+    problem = travel_problem(start, theta_travel, xoa_travel)
+    if problem is not None:
+        raise UnreachableError(f"{problem}; move the rig inside them first", sample=0)
     l1 = geometry.l1
     n = round(move_time / period)
     k = np.arange(n + 1, dtype=np.float64)
@@ -148,19 +150,23 @@ def plan_move(
     )
 
 
-def _check_pose_in_travel(
+def travel_problem(
     start: Pose, theta_travel: tuple[float, float], xoa_travel: tuple[float, float]
-) -> None:
+) -> str | None:
+    """Which joint of a start pose is outside its travel limits, in words; None if neither.
+
+    The planner refuses such a start, and the simulator a start pose given in its URL.
+    """
     for name, value, (low, high), unit in (
         ("theta", start.theta, theta_travel, "rad"),
         ("xoa", start.xoa, xoa_travel, "m"),
     ):
         if not low <= value <= high:
-            raise UnreachableError(
+            return (
                 f"start {name} = {value:.6g} {unit} is outside the travel limits "
-                f"[{low:.6g}, {high:.6g}] {unit}; move the rig inside them first",
-                sample=0,
+                f"[{low:.6g}, {high:.6g}] {unit}"
             )
+    return None
 
 
 def _check_travel(

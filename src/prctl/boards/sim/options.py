@@ -9,7 +9,7 @@ from prctl.boards.registry import BoardUrl
 from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig, with_plant
 from prctl.errors import BoardUrlError, ConfigError
-from prctl.plan.planner import Pose
+from prctl.plan.planner import Pose, travel_problem
 from prctl.units import shown
 
 FaultKind = Literal["ai-error", "ao-error", "stuck-pot", "runaway", "stall"]
@@ -66,16 +66,9 @@ def parse_sim_options(url: BoardUrl, rig: RigConfig) -> SimOptions:
             else rig.geometry.xoa_home
         ),
     )
-    for name, value, (low, high), unit in (
-        ("theta", start.theta, rig.theta.travel, "rad"),
-        ("xoa", start.xoa, rig.xoa.travel, "m"),
-    ):
-        if not low <= value <= high:
-            raise _error(
-                url,
-                f"start {name} = {value:.6g} {unit} is outside the travel limits "
-                f"[{low:.6g}, {high:.6g}] {unit}",
-            )
+    problem = travel_problem(start, rig.theta.travel, rig.xoa.travel)
+    if problem is not None:
+        raise _error(url, problem)
     return SimOptions(seed=seed, noise=noise, plant=plant, start=start, fault=_fault(url, opts))
 
 
