@@ -1,4 +1,5 @@
-"""What every backend inherits from prctl.boards.base: the clamp and close-once."""
+"""What every backend inherits from prctl.boards.base: the clamp, close-once, the zeroing
+retries and the sentence an error gets once the outputs were zeroed (or not)."""
 
 from __future__ import annotations
 
@@ -6,8 +7,8 @@ import math
 
 import pytest
 
-from prctl.boards.base import BoardBase, clamp_outputs, zero_with_retries
-from prctl.errors import BoardError
+from prctl.boards.base import BoardBase, after_zeroing, clamp_outputs, zero_with_retries
+from prctl.errors import BoardError, BoardTimeoutError
 
 
 @pytest.mark.parametrize(
@@ -109,3 +110,17 @@ def test_an_error_zero_does_not_expect_propagates_at_once() -> None:
 
     with pytest.raises(KeyError):
         zero_with_retries(zero, 3, BoardError)
+
+
+def test_an_error_says_the_outputs_were_zeroed_keeping_its_type_and_code() -> None:
+    zeroed = after_zeroing(BoardTimeoutError("no reply to EXCHANGE", code=7), None)
+    assert type(zeroed) is BoardTimeoutError and zeroed.code == 7
+    assert str(zeroed) == "no reply to EXCHANGE; outputs zeroed"
+
+
+def test_an_error_says_why_zeroing_failed_too() -> None:
+    failed = after_zeroing(BoardError("reading A/D channel 1: DEAD_DEV"), "DEAD_DEV")
+    assert type(failed) is BoardError and failed.code is None
+    assert str(failed) == (
+        "reading A/D channel 1: DEAD_DEV; zeroing the outputs failed too (DEAD_DEV)"
+    )

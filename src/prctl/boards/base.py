@@ -125,6 +125,13 @@ def zero_with_retries(zero: Callable[[], object], attempts: int, catching: type[
     return None
 
 
+def after_zeroing(error: BoardError, failure: str | None) -> BoardError:
+    """`error` saying what became of the outputs once the backend tried to zero them:
+    `failure` is why that failed too, None if it worked."""
+    note = "outputs zeroed" if failure is None else f"zeroing the outputs failed too ({failure})"
+    return type(error)(f"{error}; {note}", code=error.code)
+
+
 class BoardBase(Closing):
     """Shared behaviour for backends: close zeroes first, once; a context manager.
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs
+from prctl.boards.base import BoardBase, BoardInfo, Inputs, after_zeroing, clamp_outputs
 from prctl.boards.mcc.driver import (
     INPUT_MODES,
     board_error,
@@ -134,10 +134,8 @@ class MccBoard(BoardBase):
         try:
             self._write_zero()
         except Exception as exc:
-            note = f"zeroing the outputs failed too ({error_name(self._ul, exc)})"
-        else:
-            note = "outputs zeroed"
-        return type(error)(f"{error}; {note}", code=error.code)
+            return after_zeroing(error, error_name(self._ul, exc))
+        return after_zeroing(error, None)
 
     def _release(self) -> None:
         release(self._device)

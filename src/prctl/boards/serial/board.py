@@ -57,7 +57,14 @@ import errno
 from dataclasses import asdict, dataclass, replace
 from typing import TYPE_CHECKING
 
-from prctl.boards.base import BoardBase, BoardInfo, Inputs, clamp_outputs, zero_with_retries
+from prctl.boards.base import (
+    BoardBase,
+    BoardInfo,
+    Inputs,
+    after_zeroing,
+    clamp_outputs,
+    zero_with_retries,
+)
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.serial.fit import check_fit
 from prctl.boards.serial.link import HELLO_ATTEMPT_S, STALL_S, Link, Port, R
@@ -345,8 +352,7 @@ class SerialBridgeBoard(BoardBase):
         with contextlib.suppress(BoardError):  # a port that cannot drop input fails ZERO too
             self._link.resync()
         failed = self._try_zero()
-        note = "outputs zeroed" if failed is None else f"zeroing the outputs failed too ({failed})"
-        return type(error)(f"{error}; {note}", code=error.code)
+        return after_zeroing(error, None if failed is None else str(failed))
 
     def _release(self) -> None:
         self._link.close()
