@@ -25,6 +25,7 @@ from prctl.runner.outcome import picture_error
 from prctl.runner.sensors import ai_lsb
 from prctl.tune.landing import LANDED_COUNTS, TARGETS, land
 from prctl.tune.landing import PLANTS as LANDING_PLANTS
+from tests.sim.faults import FAULT_ENDS, FaultEnd
 from tests.sim.runs import meta, run_cli
 from tests.unit.cli import one_error_line, prctl
 
@@ -230,21 +231,14 @@ def _no_file_and_zeroed(tmp: Path) -> dict[str, Any]:
 
 
 @pytest.mark.parametrize(
-    ("fault", "status", "reason"),
-    [
-        ("ai-error", "failed", "board error: simulated fault: the A/D read failed"),
-        ("runaway", "aborted", "theta = "),
-        ("stuck-pot", "aborted", "both potentiometer readings unchanged"),
-    ],
+    "end", [end for end in FAULT_ENDS if end.zeroed], ids=lambda end: end.fault
 )
-def test_a_fault_ends_the_experiment_like_a_move(
-    tmp_path: Path, fault: str, status: str, reason: str
-) -> None:
-    result = identify(tmp_path, "prototype", "prototype-tables", f"fault={fault}", "at=3")
+def test_a_fault_ends_the_experiment_like_a_move(tmp_path: Path, end: FaultEnd) -> None:
+    result = identify(tmp_path, "prototype", "prototype-tables", f"fault={end.fault}", "at=3")
     assert result.returncode == 1, result.stderr
     assert "nothing fitted, no rig file written" in result.stderr
     m = _no_file_and_zeroed(tmp_path)
-    assert m["status"] == status and m["reason"].startswith(reason), m["reason"]
+    assert m["status"] == end.status and m["reason"].startswith(end.reason), m["reason"]
 
 
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 1)])

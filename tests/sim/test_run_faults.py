@@ -15,6 +15,7 @@ import pytest
 
 from prctl.records.listing import outcome_from_record
 from prctl.records.reader import load_run
+from tests.sim.faults import FAULT_ENDS, FaultEnd
 from tests.sim.runs import (
     LONG_MOVE,
     LONG_POINT,
@@ -31,24 +32,14 @@ from tests.unit.cli import one_error_line
 FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
 
 
-@pytest.mark.parametrize(
-    ("fault", "status", "reason"),
-    [
-        ("ai-error", "failed", "board error: simulated fault: the A/D read failed"),
-        ("ao-error", "failed", "board error: simulated fault: the D/A write failed"),
-        ("stuck-pot", "aborted", "both potentiometer readings unchanged"),
-        ("runaway", "aborted", "theta = "),
-    ],
-)
-def test_a_fault_aborts_with_the_record_up_to_it(
-    tmp_path: Path, fault: str, status: str, reason: str
-) -> None:
-    board = f"sim://?fault={fault}&at={FAULT_AT_S}"
+@pytest.mark.parametrize("end", FAULT_ENDS, ids=lambda end: end.fault)
+def test_a_fault_aborts_with_the_record_up_to_it(tmp_path: Path, end: FaultEnd) -> None:
+    board = f"sim://?fault={end.fault}&at={FAULT_AT_S}"
     result, run_dir = run_cli(tmp_path, "--virtual-time", "--board", board)
     assert result.returncode == 1, result.stderr
     assert run_dir is not None
     m = meta(run_dir)
-    assert m["status"] == status and m["reason"].startswith(reason), m["reason"]
+    assert m["status"] == end.status and m["reason"].startswith(end.reason), m["reason"]
     assert m["reason"].splitlines()[0] in result.stdout  # the summary says why
     s = samples(run_dir)
     assert len(s["t_s"]) == m["timing"]["ticks"] > 50
@@ -58,12 +49,9 @@ def test_a_fault_aborts_with_the_record_up_to_it(
     assert np.all(np.isfinite(s["ao0_v"][:-1]))
     # the legacy A/D files hold the played ticks
     assert len(np.loadtxt(run_dir / "legacy" / "ch1.txt")) == np.isfinite(s["ao0_v"]).sum()
-    if fault == "ao-error":
-        # a D/A that refuses every write refuses the 0 V too: the record says so
-        assert m["outputs_zeroed"] is False
+    assert m["outputs_zeroed"] is end.zeroed  # the record says when the 0 V was refused
+    if not end.zeroed:
         assert "outputs zeroed: NO" in result.stdout
-    else:
-        assert m["outputs_zeroed"] is True
 
 
 def test_a_single_stall_is_survived_and_counted(tmp_path: Path) -> None:

@@ -6,9 +6,11 @@ import pytest
 
 from prctl.boards import open_board
 from prctl.boards.sim.board import SimBoard
+from prctl.boards.sim.faults import FAULTS
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
 from prctl.errors import BoardError
+from tests.sim.faults import FAULT_ENDS, SURVIVED
 
 PERIOD = 0.01
 
@@ -24,6 +26,17 @@ def tick(board: SimBoard, clock: VirtualClock, t: float, dac: tuple[float, float
     clock.sleep_until(t)
     board.read_inputs()
     board.write_outputs(*dac)
+
+
+def test_every_fault_has_its_end_in_the_run_tests() -> None:
+    # a new fault in the table is one entry there, and one here: how a run ends on it
+    assert sorted([*(end.fault for end in FAULT_ENDS), *SURVIVED]) == sorted(FAULTS)
+
+
+def test_the_url_form_lists_the_faults_in_the_tables_order() -> None:
+    from prctl.boards.sim.options import FORM
+
+    assert "[&fault=ai-error|ao-error|stuck-pot|runaway|stall[&at=SECONDS]]" in FORM
 
 
 def test_ai_error_fails_every_read_from_its_time_on() -> None:

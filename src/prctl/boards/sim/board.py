@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import math
 import random
+from typing import NoReturn
 
 from prctl.boards.base import BoardBase, BoardInfo, Inputs
 from prctl.boards.registry import BoardUrl
+from prctl.boards.sim.faults import FAULTS, Hook
 from prctl.boards.sim.options import FORM, OPTIONS, SimOptions, parse_sim_options
 from prctl.clock import Clock
 from prctl.config import RigConfig
@@ -32,8 +34,6 @@ from prctl.plant import Plant
 from prctl.plant.electronics import Converter, motor_volts
 
 __all__ = ["FORM", "OPTIONS", "SimBoard", "open_board"]
-
-STALL_S = 0.03  # how long the `stall` fault blocks one board call
 
 
 def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> SimBoard:
@@ -56,9 +56,10 @@ class SimBoard(BoardBase):
         self._ao = (0.0, 0.0)  # what the D/A puts out
         self._motor_volts = (0.0, 0.0)
         self._frozen_pots: tuple[float, float] | None = None
-        self._stalled = False
-        self._runaway_started = False
-        self._closed = False
+        fault = options.fault
+        self._fault = None if fault is None else FAULTS[fault.kind]
+        self._fault_at = math.inf if fault is None else self._opened + fault.at
+        self._fault_acted = False
         self._info = BoardInfo(
             backend="sim",
             product=f"simulated PR rig ({rig.name})",
@@ -80,18 +81,19 @@ class SimBoard(BoardBase):
         """The simulated rig (read-only use: tests and what-if studies look inside)."""
         return self._plant
 
+    @property
+    def plant_rig(self) -> RigConfig:
+        """The rig as the plant is (the rig itself unless a plant overlay is given)."""
+        return self._options.plant
+
     def read_inputs(self) -> Inputs:
-        self._call("ai-error", "the A/D read failed")
-        pots = self._pot_volts()
-        if self._due("stuck-pot") and self._frozen_pots is None:
-            self._frozen_pots = pots
-        if self._frozen_pots is not None:
-            pots = self._frozen_pots
+        self._call(Hook.READ)
+        pots = self._frozen_pots if self._frozen_pots is not None else self._pot_volts()
         adc = self._adc.convert
         return (adc(self._ao[0]), adc(pots[0]), adc(self._ao[1]), adc(pots[1]))
 
     def write_outputs(self, ao0_v: float, ao1_v: float) -> None:
-        self._call("ao-error", "the D/A write failed")
+        self._call(Hook.WRITE)
         if not (math.isfinite(ao0_v) and math.isfinite(ao1_v)):
             raise BoardError(f"D/A values must be finite volts, got ({ao0_v!r}, {ao1_v!r})")
         self._ao = (self._dac.convert(ao0_v), self._dac.convert(ao1_v))
@@ -101,34 +103,46 @@ class SimBoard(BoardBase):
         """0 V on both D/A outputs: a D/A write like any other (`ao-error` fails it too)."""
         self.write_outputs(0.0, 0.0)
 
-    def close(self) -> None:
-        if not self._closed:
-            super().close()
+    # what the faults do (`faults.Faulted`)
 
-    def _release(self) -> None:
-        self._closed = True
+    def fail(self, what: str) -> NoReturn:
+        fault = self._options.fault
+        assert fault is not None
+        raise BoardError(f"simulated fault: {what} (sim:// fault={fault.kind} at={fault.at:g} s)")
 
-    def _call(self, failing: str, what: str) -> None:
+    def freeze_pots(self) -> None:
+        self._frozen_pots = self._pot_volts()
+
+    def hold_up(self, seconds: float) -> None:
+        self._clock.sleep_until(self._clock.now() + seconds)
+
+    def _call(self, hook: Hook) -> None:
         """What every read and write goes through: faults, then the plant catches up."""
-        self._check_open()
-        if self._due("stall") and not self._stalled:
-            self._stalled = True
-            self._clock.sleep_until(self._clock.now() + STALL_S)
+        self._ensure_open()
+        self._act(Hook.CALL)
         self._follow_clock()
-        if self._due(failing):
-            raise BoardError(self._fault_message(what))
+        self._act(hook)
+
+    def _due(self, hook: Hook) -> bool:
+        fault = self._fault
+        return (
+            fault is not None
+            and fault.hook is hook
+            and not (fault.once and self._fault_acted)
+            and self._clock.now() >= self._fault_at
+        )
+
+    def _act(self, hook: Hook) -> None:
+        """The fault's action, if it acts at `hook` and is due."""
+        if self._fault is not None and self._due(hook):
+            self._fault_acted = True
+            self._fault.act(self)
 
     def _follow_clock(self) -> None:
-        now = self._clock.now()
-        fault = self._options.fault
-        if fault is not None and fault.kind == "runaway" and not self._runaway_started:
-            if now < self._opened + fault.at:
-                self._advance_to(now)
-                return
-            self._advance_to(self._opened + fault.at)
-            self._plant.load_theta = self._runaway_load()
-            self._runaway_started = True
-        self._advance_to(now)
+        if self._due(Hook.PLANT):
+            self._advance_to(self._fault_at)
+            self._act(Hook.PLANT)
+        self._advance_to(self._clock.now())
 
     def _advance_to(self, t: float) -> None:
         if self._motor_volts == (0.0, 0.0) and self._plant.at_rest:
@@ -140,12 +154,6 @@ class SimBoard(BoardBase):
             self._plant.advance(*self._motor_volts, periods * period)
             self._t_plant += periods * period
 
-    def _runaway_load(self) -> float:
-        """A load that drives theta toward its high travel limit as hard as the motor
-        itself would at the full supply, stalled: no command in the D/A range holds it."""
-        motor = self._options.plant.theta.motor
-        return -motor.Kt * motor.supply / motor.R * motor.gear_ratio
-
     def _pot_volts(self) -> tuple[float, float]:
         theta, xoa = self._rig.theta, self._rig.xoa
         volts = (
@@ -156,20 +164,3 @@ class SimBoard(BoardBase):
         if sigma == 0.0:
             return volts
         return (volts[0] + self._rng.gauss(0.0, sigma), volts[1] + self._rng.gauss(0.0, sigma))
-
-    def _due(self, kind: str) -> bool:
-        fault = self._options.fault
-        return (
-            fault is not None
-            and fault.kind == kind
-            and self._clock.now() >= self._opened + fault.at
-        )
-
-    def _fault_message(self, what: str) -> str:
-        fault = self._options.fault
-        assert fault is not None
-        return f"simulated fault: {what} (sim:// fault={fault.kind} at={fault.at:g} s)"
-
-    def _check_open(self) -> None:
-        if self._closed:
-            raise BoardError("the simulated board is closed")

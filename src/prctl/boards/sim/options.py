@@ -3,21 +3,18 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, cast, get_args
 
 from prctl.boards.registry import BoardUrl
+from prctl.boards.sim.faults import FAULTS
 from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig, with_plant
 from prctl.errors import BoardUrlError, ConfigError
 from prctl.plan.planner import Pose, travel_problem
 from prctl.units import shown
 
-FaultKind = Literal["ai-error", "ao-error", "stuck-pot", "runaway", "stall"]
-FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
-
 FORM = (
     "sim://[?seed=INT][&noise=VOLTS][&plant=NAME|PATH.toml][&theta=ANGLE][&xoa=LENGTH]"
-    f"[&fault={'|'.join(FAULT_KINDS)}[&at=SECONDS]]; bare numbers: noise V, theta rad, "
+    f"[&fault={'|'.join(FAULTS)}[&at=SECONDS]]; bare numbers: noise V, theta rad, "
     "xoa in (the joint, default home), at s after the board opens (default 0)"
 )
 OPTIONS = frozenset({"seed", "noise", "plant", "theta", "xoa", "fault", "at"})
@@ -29,7 +26,7 @@ MAX_SEED = 2**64 - 1
 
 @dataclass(frozen=True)
 class Fault:
-    kind: FaultKind
+    kind: str  # a key of `FAULTS`
     at: float  # s after the board opened
 
 
@@ -78,12 +75,12 @@ def _fault(url: BoardUrl, opts: dict[str, str]) -> Fault | None:
             raise _error(url, "option 'at' needs a fault")
         return None
     kind = opts["fault"]
-    if kind not in FAULT_KINDS:
+    if kind not in FAULTS:
         raise _error(url, f"unknown fault {shown(kind)}")
     at = _quantity(url, "at", opts.get("at", "0"), "s", "s")
     if at < 0:
         raise _error(url, f"at must be at least 0 s, got {shown(opts['at'])}")
-    return Fault(kind=cast(FaultKind, kind), at=at)
+    return Fault(kind=kind, at=at)
 
 
 def _seed(url: BoardUrl, text: str) -> int:
