@@ -1,31 +1,41 @@
-"""The contract every board backend keeps (`prctl.boards.base.Board`), as pytest tests.
+"""The contract every board backend keeps (`prctl.boards.base.Board`, and the package's
+names `prctl.boards.backend.Backend` lists), as pytest tests.
 
 A backend binds it with one small module that star-imports these tests and defines a
 `board_factory` fixture returning a `BoardFactory`:
 
+    import prctl.boards.sim
     from tests.contract_suite import *  # noqa: F403
     from tests.contract_suite import BoardFactory
 
     @pytest.fixture
     def board_factory() -> BoardFactory:
-        return BoardFactory(url="sim://?seed=1", rig=load_rig("prototype"), applied=...)
+        return BoardFactory(
+            url="sim://?seed=1",
+            backend=prctl.boards.sim,
+            rig=load_rig("prototype"),
+            refused_url="sim://?noise=2",
+            applied=...,
+        )
 
+`backend` is the package itself, so that mypy holds it to the `Backend` protocol.
 `applied` observes the D/A volts the device holds from outside the board's own API
 (the loop-back channels, the device's log), and must work after `close`.
-Bindings: tests/sim/test_contract_sim.py, tests/protocol/test_contract_uldaq.py.
+Bindings: tests/sim/test_contract_sim.py, tests/protocol/test_contract_uldaq.py (in a
+child, through tests/protocol/uldaq_contract_child.py), tests/protocol/test_contract_serial.py,
+and tests/unit/test_contract_toy.py for the throwaway backend the tests register.
 """
 
 from __future__ import annotations
 
-import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import pytest
 
-from prctl.boards import Board, open_board, parse_board_url
-from prctl.boards.registry import BACKENDS
+from prctl.boards import Board, open_board, parse_board_url, registry
+from prctl.boards.backend import Backend, Capabilities
 from prctl.clock import Clock, VirtualClock
 from prctl.config import RigConfig
 from prctl.errors import BoardError, BoardUrlError
@@ -36,7 +46,12 @@ class BoardFactory:
     """How the contract opens a backend's board and observes its outputs."""
 
     url: str
+    #: the package behind the URL's scheme
+    backend: Backend
     rig: RigConfig
+    #: a URL of the scheme, with known options only, that the backend's `check_url`
+    #: refuses (as `check-config` and `run` then do before opening anything)
+    refused_url: str
     #: the (ao0, ao1) volts the device holds now, observed outside the board's API
     applied: Callable[[Board], tuple[float, float]]
     #: how closely `applied` reproduces a written value (D/A and A/D resolution, noise)
@@ -155,7 +170,35 @@ def test_an_unknown_option_is_refused_with_the_form(board_factory: BoardFactory)
     url = f"{board_factory.url}{joiner}no-such-option=1"
     with pytest.raises(BoardUrlError) as refused:
         board_factory.open(url)
-    scheme = parse_board_url(board_factory.url).scheme
-    form: str = importlib.import_module(BACKENDS[scheme]).FORM
     assert "'no-such-option'" in str(refused.value)
-    assert form in str(refused.value)
+    assert board_factory.backend.FORM in str(refused.value)
+
+
+def test_the_registry_finds_the_package_by_its_scheme(board_factory: BoardFactory) -> None:
+    assert registry.backend(parse_board_url(board_factory.url).scheme) is board_factory.backend
+    assert isinstance(board_factory.backend.CAPABILITIES, Capabilities)
+    assert registry.capabilities(board_factory.url) is board_factory.backend.CAPABILITIES
+
+
+def test_the_url_is_checked_without_opening_and_a_bad_one_refused(
+    board_factory: BoardFactory,
+) -> None:
+    url = registry.check_board_url(board_factory.url, board_factory.rig)
+    assert url == parse_board_url(board_factory.url)
+    bad = parse_board_url(board_factory.refused_url)
+    assert bad.scheme == url.scheme
+    with pytest.raises(BoardUrlError, match=f"board URL '{bad.scheme}://"):
+        board_factory.backend.check_url(bad, board_factory.rig)
+
+
+def test_the_listing_names_the_scheme(board_factory: BoardFactory) -> None:
+    scheme = parse_board_url(board_factory.url).scheme
+    found = board_factory.backend.discover(board_factory.rig)
+    assert found
+    for entry in found:
+        assert entry.kind == scheme
+        assert entry.url is None or entry.url.startswith(f"{scheme}://")
+        assert entry.description
+        # a URL it lists is one its own check takes, or says why it cannot be used
+        if entry.url is not None and entry.problem is None:
+            registry.check_board_url(entry.url, board_factory.rig)

@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 
-from prctl.boards.discover import NO_BRIDGE, bridge_ports
+from prctl.boards.serial.discover import NO_BRIDGE, bridge_ports
 from tests.doubles.libuldaq import harness
 
 SERIAL = "01ABCDEF"

@@ -10,6 +10,7 @@ from collections.abc import Iterator
 
 import pytest
 
+import prctl.boards.serial
 from prctl.boards.serial.emulator import SerialEmulator
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
@@ -28,7 +29,9 @@ def board_factory() -> Iterator[BoardFactory]:
         yield BoardFactory(
             # pty round trips on a loaded machine can take tens of ms; none is measured
             url=f"serial://{emulator.path}?timeout=500ms",
+            backend=prctl.boards.serial,
             rig=rig,
+            refused_url="serial://",
             applied=lambda _board: emulator.outputs,
             tolerance_v=TOLERANCE_V,
             clock=clock,

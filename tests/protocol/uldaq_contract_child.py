@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+import prctl.boards.mcc
 from prctl.boards import Board
 from prctl.config import RigConfig, load_rig
 from tests.contract_suite import *  # noqa: F403
@@ -43,4 +44,10 @@ def board_factory(rig: RigConfig) -> BoardFactory:
     def applied(_board: Board) -> tuple[float, float]:
         return applied_outputs(log, rig.daq.channels.ao)
 
-    return BoardFactory(url="uldaq://", rig=rig, applied=applied)
+    return BoardFactory(
+        url="uldaq://",
+        backend=prctl.boards.mcc,
+        rig=rig,
+        refused_url="uldaq://?index=x",
+        applied=applied,
+    )

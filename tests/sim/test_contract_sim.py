@@ -10,6 +10,7 @@ from typing import cast
 
 import pytest
 
+import prctl.boards.sim
 from prctl.boards import Board
 from prctl.boards.sim.board import SimBoard
 from prctl.config import RigConfig, load_rig
@@ -30,9 +31,19 @@ def rig() -> RigConfig:
     return load_rig("prototype")
 
 
+def loopback_tolerance(rig: RigConfig) -> float:
+    """One step of the D/A and one of the A/D reading it back (V)."""
+    span = rig.daq.ao_range[1] - rig.daq.ao_range[0]
+    return float(span / 2**rig.daq.ao_bits + span / 2**rig.daq.ai_bits)
+
+
 @pytest.fixture
 def board_factory(rig: RigConfig) -> BoardFactory:
-    low, high = rig.daq.ao_range
-    # one step of the D/A and one of the A/D reading it back
-    step = (high - low) / 2**rig.daq.ao_bits + (high - low) / 2**rig.daq.ai_bits
-    return BoardFactory(url="sim://?seed=1", rig=rig, applied=applied, tolerance_v=step)
+    return BoardFactory(
+        url="sim://?seed=1",
+        backend=prctl.boards.sim,
+        rig=rig,
+        refused_url="sim://?noise=2",
+        applied=applied,
+        tolerance_v=loopback_tolerance(rig),
+    )

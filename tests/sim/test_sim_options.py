@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from prctl.boards import open_board, parse_board_url
-from prctl.boards.sim.board import FORM, SimBoard
+from prctl.boards.sim.board import SimBoard
+from prctl.boards.sim.options import FORM
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
 from prctl.errors import BoardUrlError

@@ -18,14 +18,14 @@ def boards(
     as_json: Annotated[bool, typer.Option("--json", help="print the list as JSON")] = False,
 ) -> None:
     """List the simulator, the MCC devices and the serial ports, with their board URLs."""
-    from prctl.boards.discover import discover
+    from prctl.boards.registry import discover
 
-    seen = discover(options.rig(rig))
+    found = discover(options.rig(rig))
     if as_json:
-        typer.echo(json.dumps([asdict(entry) for entry in seen], indent=2))
+        typer.echo(json.dumps([asdict(entry) for entry in found], indent=2))
         return
-    width = max(len(entry.url or entry.kind) for entry in seen)
-    for entry in seen:
+    width = max(len(entry.url or entry.kind) for entry in found)
+    for entry in found:
         typer.echo(f"{entry.url or entry.kind:<{width}}  {entry.description}")
         if entry.problem:
             typer.echo(f"{'':<{width}}  ! {entry.problem}")

@@ -64,17 +64,19 @@ def rig(name: str) -> RigConfig:
 
 def run_clock(url: BoardUrl, virtual_time: bool, yes: bool, what: str) -> Clock:
     """The clock a run on `url` plays by, once `--virtual-time` and `--yes` are known to fit
-    it: simulated time drives only the simulator, and without a terminal nobody can answer
-    the confirmation of `what` (a move, the experiment)."""
+    it: simulated time drives only a board that follows its clock (the simulator), and
+    without a terminal nobody can answer the confirmation of `what` (a move, the experiment)."""
     import sys
 
+    from prctl.boards.registry import capabilities, schemes_that
     from prctl.clock import MonotonicClock, VirtualClock
     from prctl.errors import ConfigError
 
-    if virtual_time and url.scheme != "sim":
+    if virtual_time and not capabilities(url).follows_clock:
+        instead = " or ".join(f"--board {s}://" for s in schemes_that(lambda c: c.follows_clock))
         raise ConfigError(
             f"simulated time drives only the simulator, not {url.scheme}://; drop "
-            "--virtual-time or use --board sim://",
+            f"--virtual-time or use {instead}",
             key="--virtual-time",
         )
     if not yes and not sys.stdin.isatty():
@@ -90,19 +92,9 @@ def board_url(given: str | None, config: RigConfig) -> BoardUrl:
     """`--board` (the rig's board when not given; an empty one is refused, not taken for
     it) with its options checked against the rig, short of opening the board, so that a
     bad URL is refused before anything (the start pose) is measured."""
-    from prctl.boards.mcc.selection import check_url
-    from prctl.boards.registry import parse_board_url
-    from prctl.boards.serial.options import parse_serial_options
-    from prctl.boards.sim.options import parse_sim_options
+    from prctl.boards.registry import check_board_url
 
-    url = parse_board_url(config.board if given is None else given)
-    if url.scheme == "sim":
-        parse_sim_options(url, config)
-    elif url.scheme == "serial":
-        parse_serial_options(url, config)
-    elif url.scheme == "uldaq":
-        check_url(url)
-    return url
+    return check_board_url(config.board if given is None else given, config)
 
 
 def mode(text: str) -> Mode:

@@ -87,9 +87,10 @@ def run(
 
 def _board_named(url: str) -> str:
     """The board as the prompt names it; real hardware stands out in bold red."""
+    from prctl.boards.registry import capabilities
     from prctl.records.summary import board_kind
 
-    if url.startswith("sim:"):
+    if capabilities(url).simulated:
         return "simulated board"
     return typer.style(f"{board_kind(url)} ({url})", fg="red", bold=True)
 

@@ -36,7 +36,9 @@ def _pct(value: Any) -> str:
 def board_kind(url: str) -> str:
     """What a board URL drives, as a prompt or summary names it: a simulation stands apart
     from real hardware, which moves a rig."""
-    return "simulated" if url.startswith("sim:") else "REAL HARDWARE"
+    from prctl.boards.registry import capabilities
+
+    return "simulated" if capabilities(url).simulated else "REAL HARDWARE"
 
 
 def plan_lines(start: StartMeta, planned: PlannedMeta, mode: str, unit: str) -> list[str]:

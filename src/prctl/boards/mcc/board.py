@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from prctl.boards.backend import Capabilities
 from prctl.boards.base import BoardBase, BoardInfo, Inputs, after_zeroing, clamp_outputs
 from prctl.boards.mcc.driver import (
     INPUT_MODES,
@@ -37,6 +38,8 @@ if TYPE_CHECKING:
 
 FORM = "uldaq://[SERIAL or PRODUCT][?serial=SERIAL&product=PRODUCT&index=N]"
 OPTIONS = frozenset({"serial", "product", "index"})
+#: real hardware, in real time
+CAPABILITIES = Capabilities()
 
 T = TypeVar("T")
 

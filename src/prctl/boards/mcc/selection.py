@@ -10,11 +10,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.registry import BoardUrl
 from prctl.errors import BoardOpenError, BoardUrlError
 from prctl.units import shown
+
+if TYPE_CHECKING:
+    from prctl.config import RigConfig
 
 #: What libuldaq reports as the serial of a device it may not open (no udev rule).
 NO_PERMISSION_SERIAL = "NO PERMISSION"
@@ -65,8 +69,10 @@ def _serial(url: BoardUrl) -> str | None:
     return path or option
 
 
-def check_url(url: BoardUrl) -> None:
-    """Refuse a malformed `uldaq://` URL before the driver is loaded or a device listed."""
+def check_url(url: BoardUrl, rig: RigConfig) -> None:
+    """Refuse a malformed `uldaq://` URL before the driver is loaded or a device listed
+    (the device is checked against the rig once it is found: `fit`)."""
+    del rig
     _serial(url)
     _index(url)
 

@@ -57,6 +57,7 @@ import errno
 from dataclasses import asdict, dataclass, replace
 from typing import TYPE_CHECKING
 
+from prctl.boards.backend import Capabilities
 from prctl.boards.base import (
     BoardBase,
     BoardInfo,
@@ -68,7 +69,7 @@ from prctl.boards.base import (
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.serial.fit import check_fit
 from prctl.boards.serial.link import HELLO_ATTEMPT_S, STALL_S, Link, Port, R
-from prctl.boards.serial.options import FORM, OPTIONS, SerialOptions, parse_serial_options
+from prctl.boards.serial.options import SerialOptions, parse_serial_options
 from prctl.boards.serial.protocol import (
     LATE_WINDOW,
     ExchangeRequest,
@@ -85,7 +86,8 @@ if TYPE_CHECKING:
     from prctl.clock import Clock
     from prctl.config import RigConfig
 
-__all__ = ["FORM", "OPTIONS", "SerialBridgeBoard", "connect", "open_board"]
+#: real hardware: the loop paces the ticks in real time, the device answers at its own
+CAPABILITIES = Capabilities()
 
 #: HELLOs timed at open, after the one that found the device, to set the reply timeout
 ROUND_TRIP_PROBES = 5

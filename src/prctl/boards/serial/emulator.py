@@ -54,6 +54,7 @@ from prctl.boards.serial.protocol import (
     encode_reply,
 )
 from prctl.boards.sim import board as sim
+from prctl.boards.sim.options import without_faults
 from prctl.clock import Clock, VirtualClock
 from prctl.config import RigConfig
 from prctl.errors import BoardUrlError
@@ -92,7 +93,7 @@ class SerialEmulator:
 
     def __init__(self, rig: RigConfig, clock: Clock, sim_url: str = "sim://") -> None:
         url = parse_board_url(sim_url)
-        if url.scheme != "sim" or "fault" in url.options:
+        if not without_faults(url):
             raise BoardUrlError(
                 f"the emulator's analog side is a sim:// board without faults, not {sim_url!r}"
             )

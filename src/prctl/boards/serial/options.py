@@ -75,6 +75,11 @@ def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
     )
 
 
+def check_url(url: BoardUrl, rig: RigConfig) -> None:
+    """Refuse a bad `serial://` URL without opening the port (the registry's `check_url`)."""
+    parse_serial_options(url, rig)
+
+
 def _seconds(url: BoardUrl, key: str, text: str) -> float:
     return quantity(url, key, text, bare_unit="s", si_unit="s", form=FORM)
 

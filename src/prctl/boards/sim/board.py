@@ -23,21 +23,29 @@ import math
 import random
 from typing import NoReturn
 
+from prctl.boards.backend import Capabilities, FoundBoard
 from prctl.boards.base import BoardBase, BoardInfo, Inputs
 from prctl.boards.registry import BoardUrl
 from prctl.boards.sim.faults import FAULTS, Hook
-from prctl.boards.sim.options import FORM, OPTIONS, SimOptions, parse_sim_options
+from prctl.boards.sim.options import SimOptions, parse_sim_options
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import BoardError
 from prctl.plant import Plant
 from prctl.plant.electronics import Converter, motor_volts
 
-__all__ = ["FORM", "OPTIONS", "SimBoard", "open_board"]
+#: a simulation, on the clock it is given: a `VirtualClock` runs a move as fast as it goes
+CAPABILITIES = Capabilities(simulated=True, follows_clock=True)
 
 
 def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> SimBoard:
     return SimBoard(rig, clock, parse_sim_options(url, rig))
+
+
+def discover(rig: RigConfig) -> list[FoundBoard]:
+    del rig  # any rig has its simulator
+    description = "the simulated board: the rig's plant physics, no hardware"
+    return [FoundBoard("sim", "sim://", description)]
 
 
 class SimBoard(BoardBase):

@@ -69,6 +69,17 @@ def parse_sim_options(url: BoardUrl, rig: RigConfig) -> SimOptions:
     return SimOptions(seed=seed, noise=noise, plant=plant, start=start, fault=_fault(url, opts))
 
 
+def check_url(url: BoardUrl, rig: RigConfig) -> None:
+    """Refuse a bad `sim://` URL without opening the board (the registry's `check_url`)."""
+    parse_sim_options(url, rig)
+
+
+def without_faults(url: BoardUrl) -> bool:
+    """Whether `url` names a simulated board with no fault: what the serial emulator
+    puts behind its converters (a faulty line is its tests' to make)."""
+    return url.scheme == "sim" and "fault" not in url.options
+
+
 def _fault(url: BoardUrl, opts: dict[str, str]) -> Fault | None:
     if "fault" not in opts:
         if "at" in opts:
