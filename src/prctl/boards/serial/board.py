@@ -4,50 +4,29 @@ Opening: the port (pyserial, imported here only), HELLO (retried while an Arduin
 after the port's DTR reset), a check that the bridge fits the rig (`fit`),
 SET_WATCHDOG, then ZERO, so the outputs start at 0 V whatever an earlier host left.
 
-Per tick the loop calls `read_inputs` then `write_outputs`, and the protocol has one
-round trip that does both, EXCHANGE (inputs sampled as it arrives, then its outputs
-applied). Each call makes its own EXCHANGE:
+Each `read_inputs` and each `write_outputs` is one EXCHANGE (inputs sampled as it
+arrives, then its outputs applied). A read re-sends the codes of the last write and
+returns the inputs, so they are those of the moment of the call, as on every other
+backend, and the loop-back channels (0 and 2) show the previous tick's outputs, settled;
+a write sends the new codes and drops the inputs. Why two exchanges a tick, and the
+figures behind the timeouts: docs/design.md §10.
 
-- `read_inputs` re-sends the codes of the last write (a plain read) and returns the
-  inputs it sampled: the A/D values are those of the moment of the call, as on every
-  other backend, and the loop-back channels (0 and 2) show the previous tick's outputs,
-  settled, never one caught mid-step;
-- `write_outputs` sends the new codes; they reach the D/A about 0.45 ms after the
-  request reaches the device. The inputs it sampled on the way are not returned.
-
-That is two round trips per tick (0.76 ms each at 1 Mbaud on the wire and in the
-device, plus USB latency), each bounded by a reply timeout: the URL's `timeout=`, or
-else one set at open from the link itself (`measured_timeout`: a few HELLOs timed,
-four times the slowest, at least 2 ms, at most 0.4 of the period so that two slow
-replies still leave the tick a fifth of it). A fixed default cannot fit both a USB
-bridge and an emulator's pty on a busy machine; the one used is in the record
-(`board_info.reply_timeout_s`, `round_trip_s`). The alternative, one EXCHANGE per tick with
-`read_inputs` returning the inputs of the previous write, would hand the loop readings
-most of a period old and loop-back values two ticks behind its record.
-
-A reply later than the timeout is ridden out. On a busy machine a reply can be held up
-for tens of milliseconds: a pty's bytes are moved by a kernel worker that runs at normal
-priority, whatever the two ends run at (up to 34 ms from the host's write to the
-emulator's wake-up, measured with one core busy), and a USB serial bridge's received
-bytes reach the host through the same tty flip-buffer worker. The rig already says how
-long its outputs may be held: `control.max_gap`, the longest the loop goes without a
-tick. So one read, write or zero waits for its reply up to that long, less the period
-the loop needs to start the next tick (`reply_waits`): after the timeout it sends the
-request again (EXCHANGE and ZERO are idempotent: the same codes; a frame lost to noise
-gets its second chance) and waits twice as long each time, every retry dropping the late
-replies to the attempts before it by their sequence numbers. The loop sees a long read
-or write and a late or skipped tick, and counts it; `counts.late_replies` (meta.json's
-`board_counts`) counts the requests sent again. A corrupted or dropped byte (the CRC or
-length does not check, so the reply never completes) is a late reply too.
+Each reply is awaited for the reply timeout: the URL's `timeout=`, else one measured at
+open (`measured_timeout`); both are in the record (`board_info`). A later reply is
+ridden out: the request (EXCHANGE and ZERO are idempotent) is sent again, waiting twice
+as long each time, for up to the rig's `control.max_gap` less a period (`reply_waits`),
+each retry dropping the late replies to the attempts before it by their sequence
+numbers. A corrupted or dropped byte is a late reply too. Each request sent again is
+counted (`counts.late_replies`, in meta.json's `board_counts`).
 
 Every other failure is a board fault: no reply to the last attempt (`BoardTimeoutError`,
 counting the discarded bytes and the attempts), a wrong sequence number, an ERROR reply,
 a reply flag saying the device clamped a code or its watchdog zeroed outputs the host
 had driven (`BoardError`). Before raising, the backend drops its input and tries ZERO;
 the message says whether that worked. A watchdog trip while the outputs were already at
-0 V changed nothing and is only counted: it is what happens when the host idles between
-the start-pose reads and the move (the operator's confirmation), since every EXCHANGE
-arms the device's watchdog.
+0 V changed nothing and is only counted (`counts.idle_trips`): every EXCHANGE arms the
+watchdog, so it trips whenever the host idles between the start-pose reads and the move
+(the operator's confirmation).
 """
 
 from __future__ import annotations

@@ -11,38 +11,19 @@ importing only those below it:
 - ``codec``: ``MsgType``, ``Status``, the ``Message`` / ``Request[R]`` / ``Reply`` bases
   and their registry, ``encode_*`` / ``decode_*``;
 - ``messages``: HELLO, EXCHANGE, ZERO, SET_WATCHDOG and ERROR, each a frozen dataclass;
-- ``host``: ``HostSession`` for the ``serial://`` backend;
-- ``device``: ``DeviceSession`` for the emulator.
+- ``host``: ``HostSession`` for the ``serial://`` backend (in use: ``serial.link.Link``);
+- ``device``: ``DeviceSession`` for the emulator (in use: ``serial.emulator``).
 
-Host side::
-
-    session = HostSession()
-    pending = session.start(HelloRequest())          # Pending[HelloReply]
-    port.write(pending.wire)
-    while (info := pending.feed(port.read(port.in_waiting or 1))) is None:
-        if waited > timeout:
-            raise pending.timed_out(waited)          # a BoardTimeoutError
-    info.require(ai_channels=4, ao_channels=2)       # BoardOpenError if not
-    pending = session.start(ExchangeRequest(info.ao_codes((v0, v1))))
-    ...                                              # -> ExchangeReply
-    reply.raise_for_status()                         # watchdog trip, clamping
-    volts = info.ai_volts(reply.ai_codes)
-
-``Pending.feed`` raises ``BoardError`` on a wrong sequence number, an ERROR reply or
-a reply of the wrong type, after resynchronising the session; the backend should
-then also drop the port's input buffer. After a timeout, a backend that retries (HELLO
-while an Arduino boots) drops the input buffer and calls ``session.resync()`` first;
-otherwise the late reply fails the next request, which is what the control loop wants.
-``Pending.stall()`` is for when bytes stop arriving mid-frame.
-
-Device side::
-
-    device = DeviceSession(ao_channels=2)
-    for item in device.feed(data):                   # device.stall() on a gap
-        if isinstance(item.message, ErrorReply):
-            port.write(encode_reply(item.seq, item.message))
-        ...                                          # item.accepted feeds the watchdog
-    device.take_rx_discarded()                       # -> Status.RX_DISCARDED
+The host's contract: ``session.start(request)`` gives a ``Pending[R]`` whose ``wire``
+is sent and which is fed the bytes read until it returns the typed reply (``stall()``
+when bytes stop mid-frame, ``timed_out()`` for the ``BoardTimeoutError``). ``feed``
+raises ``BoardError`` on a wrong sequence number, an ERROR reply or a reply of the
+wrong type, after resynchronising the session; the caller then also drops the port's
+input. After a timeout, a caller that retries drops the input and calls
+``session.resync()`` first; one that does not lets the late reply fail the next
+request, which is what the control loop wants. The device's: ``DeviceSession.feed``
+yields each request with its sequence number, or the ERROR reply due instead; only an
+accepted one feeds the watchdog.
 """
 
 from prctl.boards.serial.protocol.codec import (
