@@ -17,6 +17,17 @@ def prctl(*args: str | Path, timeout: float = 120) -> subprocess.CompletedProces
     )
 
 
+def rig_with_board(directory: Path, url: str) -> Path:
+    """A copy of the prototype rig's config in `directory` whose default board is `url`."""
+    from prctl.config_files import shipped_dir
+
+    text = (shipped_dir() / "prototype.toml").read_text()
+    path = directory / "bench.toml"
+    path.write_text(text.replace('board = "sim://"', f'board = "{url}"', 1))
+    assert path.read_text() != text
+    return path
+
+
 def one_error_line(result: subprocess.CompletedProcess[str]) -> str:
     """The single `error: ...` line a user error prints, with no traceback."""
     lines = [line for line in result.stderr.splitlines() if line.strip()]

@@ -9,8 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from prctl.config_files import shipped_dir
-from tests.unit.cli import one_error_line, prctl
+from tests.unit.cli import one_error_line, prctl, rig_with_board
 
 #: a URL each backend refuses by its own options, and what it says
 REFUSED = [
@@ -21,15 +20,6 @@ REFUSED = [
         "board URL 'uldaq://?index=x': index='x' is not a device number from 0",
     ),
 ]
-
-
-def rig_with_board(tmp_path: Path, url: str) -> Path:
-    """The prototype rig's config with another default board."""
-    text = (shipped_dir() / "prototype.toml").read_text()
-    path = tmp_path / "bench.toml"
-    path.write_text(text.replace('board = "sim://"', f'board = "{url}"', 1))
-    assert path.read_text() != text
-    return path
 
 
 @pytest.mark.parametrize(("url", "said"), REFUSED)

@@ -10,9 +10,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from prctl.config_files import shipped_dir
 from tests.unit import toy_backend
-from tests.unit.cli import one_error_line
+from tests.unit.cli import one_error_line, rig_with_board
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -38,16 +37,8 @@ def prctl(*args: str | Path, toy: bool = True) -> subprocess.CompletedProcess[st
     )
 
 
-def rig_on(tmp_path: Path, url: str) -> Path:
-    text = (shipped_dir() / "prototype.toml").read_text()
-    path = tmp_path / "toy.toml"
-    path.write_text(text.replace('board = "sim://"', f'board = "{url}"', 1))
-    assert path.read_text() != text
-    return path
-
-
 def test_without_its_registry_line_the_scheme_is_unknown(tmp_path: Path) -> None:
-    result = prctl("check-config", rig_on(tmp_path, "toy://"), toy=False)
+    result = prctl("check-config", rig_with_board(tmp_path, "toy://"), toy=False)
     assert result.returncode == 2, result.stderr
     assert "unknown scheme 'toy'; expected one of sim://, uldaq://, serial://" in one_error_line(
         result
@@ -67,10 +58,10 @@ def test_an_unknown_option_is_refused_with_its_form(tmp_path: Path) -> None:
 
 
 def test_check_config_checks_its_url_as_the_backend_says(tmp_path: Path) -> None:
-    good = prctl("check-config", rig_on(tmp_path, "toy://?start=0.05"))
+    good = prctl("check-config", rig_with_board(tmp_path, "toy://?start=0.05"))
     assert good.returncode == 0, good.stderr
     assert "toy://?start=0.05" in good.stdout
-    bad = prctl("check-config", rig_on(tmp_path, "toy://?start=9"))
+    bad = prctl("check-config", rig_with_board(tmp_path, "toy://?start=9"))
     assert bad.returncode == 2, bad.stderr
     line = one_error_line(bad)
     said = "error: board URL 'toy://?start=9': start theta = 9 rad is outside the travel limits"
