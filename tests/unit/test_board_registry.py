@@ -1,7 +1,11 @@
 """What the registry answers about a URL without opening anything: its backend's
-capabilities, also for a URL no backend here has (a record written elsewhere)."""
+capabilities, also for a URL no backend here has (a record written elsewhere); and
+that every backend in its table is bound to the one contract suite."""
 
 from __future__ import annotations
+
+import re
+from pathlib import Path
 
 import pytest
 
@@ -36,3 +40,13 @@ def test_a_url_of_no_known_scheme_is_taken_for_hardware(url: str) -> None:
 def test_only_the_simulator_follows_a_virtual_clock() -> None:
     assert registry.schemes_that(lambda caps: caps.follows_clock) == ["sim"]
     assert registry.schemes_that(lambda caps: not caps.simulated) == ["uldaq", "serial"]
+
+
+def test_every_backend_in_the_table_is_bound_to_the_contract_suite() -> None:
+    tests = Path(__file__).resolve().parents[1]
+    bound: set[str] = set()
+    for path in tests.rglob("*.py"):
+        text = path.read_text()
+        if "from tests.contract_suite import *" in text:
+            bound.update(re.findall(r"backend=(prctl\.boards\.\w+)", text))
+    assert bound == set(registry.BACKENDS.values())
