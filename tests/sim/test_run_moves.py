@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.records.buffer import COLUMNS
 from prctl.records.legacy import AD_FILES, TABLE_FILES
+from prctl.records.schema import COLUMNS
 from tests.sim.runs import INCH, PROTOTYPE_MOVE, meta, run_cli, samples
 from tests.unit.cli import one_error_line, prctl
 

@@ -4,11 +4,21 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import pytest
 
 from prctl.errors import EXIT_ABORTED, EXIT_OK
-from prctl.records.schema import RunStatus, meta_from_json, meta_to_json, optional, parse_meta
+from prctl.records.schema import (
+    COLUMNS,
+    SAMPLE_COLUMNS,
+    Column,
+    RunStatus,
+    meta_from_json,
+    meta_to_json,
+    optional,
+    parse_meta,
+)
 from tests.synthrun import MakeRun
 
 
@@ -23,6 +33,20 @@ from tests.synthrun import MakeRun
 )
 def test_each_status_implies_its_exit_code(status: RunStatus, code: int) -> None:
     assert status.exit_code == code
+
+
+def documented_columns() -> list[str]:
+    """samples.csv's header as docs/design.md §8 lists it (the indented lines after its name)."""
+    design = (Path(__file__).parents[2] / "docs" / "design.md").read_text(encoding="utf-8")
+    after = design.split("`samples.csv`, one row per tick", 1)[1].split("\n\n", 2)[1]
+    return [name.strip() for name in after.replace("\n", " ").split(",")]
+
+
+def test_the_sample_columns_are_the_documented_header_and_index_a_row() -> None:
+    assert list(COLUMNS) == documented_columns()
+    assert SAMPLE_COLUMNS == COLUMNS[:10] and SAMPLE_COLUMNS[-1] == "xoa_m"
+    assert [COLUMNS[column] for column in Column] == [column.name for column in Column]
+    assert (Column.t_s, Column.k, Column.write_s) == (0, 10, 18)
 
 
 def test_meta_reads_and_writes_back_as_it_was_on_disk(make_run: MakeRun) -> None:

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.records import buffer as col
-from prctl.records.buffer import COLUMNS, SampleBuffer
+from prctl.records.buffer import SampleBuffer
+from prctl.records.schema import COLUMNS, Column
 from prctl.records.writer import SampleWriter, create_run_dir, write_json_atomic
 
 WHEN = datetime(2026, 3, 4, 5, 6, 7)
@@ -41,10 +41,10 @@ def fill(buffer: SampleBuffer, n: int) -> None:
     for i in range(n):
         row = buffer.next_row()
         row[:] = i + 0.5
-        row[col.K] = i
-        row[col.PHASE] = i % 2
+        row[Column.k] = i
+        row[Column.phase] = i % 2
         if i == 2:
-            row[col.AO0] = math.nan
+            row[Column.ao0_v] = math.nan
         buffer.publish()
 
 
@@ -60,9 +60,9 @@ def test_the_writer_appends_published_rows_while_running(tmp_path: Path) -> None
     lines = path.read_text().splitlines()
     assert len(lines) == 6
     cells = lines[3].split(",")
-    assert cells[col.K] == "2" and cells[col.PHASE] == "move"
-    assert cells[col.AO0] == "nan" and float(cells[col.T]) == 2.5
-    assert lines[2].split(",")[col.PHASE] == "settle"
+    assert cells[Column.k] == "2" and cells[Column.phase] == "move"
+    assert cells[Column.ao0_v] == "nan" and float(cells[Column.t_s]) == 2.5
+    assert lines[2].split(",")[Column.phase] == "settle"
     fill(buffer, 3)  # rows 5..7
     writer.close()
     data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")

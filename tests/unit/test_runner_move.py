@@ -18,13 +18,11 @@ from prctl.clock import VirtualClock
 from prctl.config import RigConfig
 from prctl.errors import MoveCancelledError, UnreachableError
 from prctl.plan.moveplan import home_pose
-from prctl.records.buffer import COLUMNS
 from prctl.records.legacy import AD_FILES, TABLE_FILES
+from prctl.records.schema import SAMPLE_COLUMNS
 from prctl.runner import MoveOptions, PlannedMove, Progress, Target, run_move
 from tests.unit.fakeboard import FakeBoard, Joints
 from tests.unit.fakemove import THESIS, at_home, move, planned_joints, read_meta, samples
-
-SPEC_COLUMNS = COLUMNS[:10]
 
 
 def test_a_tracked_move_completes_on_target_with_the_whole_record(
@@ -61,7 +59,7 @@ def test_a_tracked_move_completes_on_target_with_the_whole_record(
     assert meta["rt"]["gc_frozen"] is True
     # every tick is on disk, in the contract's columns
     s = samples(run_dir)
-    assert list(s)[:10] == list(SPEC_COLUMNS)
+    assert list(s)[:10] == list(SAMPLE_COLUMNS)
     assert len(s["t_s"]) == table_ticks + settle_ticks
     assert s["k"].tolist() == list(range(table_ticks + settle_ticks))
     assert s["t_s"] == pytest.approx(s["k"] * 0.01)

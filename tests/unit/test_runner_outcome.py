@@ -9,7 +9,7 @@ import pytest
 
 from prctl.config import RigConfig, load_rig
 from prctl.plan.planner import Pose
-from prctl.records import buffer as col
+from prctl.records.schema import COLUMNS, Column
 from prctl.runner.outcome import final_pose, picture_error, reached
 
 
@@ -44,10 +44,10 @@ def test_a_zero_target_component_has_no_error_per_unit(rig: RigConfig) -> None:
 
 
 def test_final_pose_averages_the_last_recorded_samples() -> None:
-    rows = np.full((30, len(col.COLUMNS)), np.nan)
-    rows[:, col.THETA] = np.arange(30.0)
-    rows[:, col.XOA] = 2 * np.arange(30.0)
-    rows[-3:, col.THETA] = np.nan  # never read: not part of the average
+    rows = np.full((30, len(COLUMNS)), np.nan)
+    rows[:, Column.theta_rad] = np.arange(30.0)
+    rows[:, Column.xoa_m] = 2 * np.arange(30.0)
+    rows[-3:, Column.theta_rad] = np.nan  # never read: not part of the average
     measured = final_pose(rows, 10)
     assert measured is not None
     pose, used = measured

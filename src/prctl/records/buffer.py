@@ -10,46 +10,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.records.schema import SAMPLE_COLUMNS
-
-#: samples.csv columns: docs/design.md §9's ten first, then the loop's own
-COLUMNS = (
-    *SAMPLE_COLUMNS,
-    "k",
-    "phase",
-    "theta_sp_rad",
-    "xoa_sp_m",
-    "u_theta_v",
-    "u_xoa_v",
-    "read_s",
-    "compute_s",
-    "write_s",
-)
-(
-    T,
-    LATENESS,
-    AI0,
-    AI1,
-    AI2,
-    AI3,
-    AO0,
-    AO1,
-    THETA,
-    XOA,
-    K,
-    PHASE,
-    THETA_SP,
-    XOA_SP,
-    U_THETA,
-    U_XOA,
-    READ,
-    COMPUTE,
-    WRITE,
-) = range(len(COLUMNS))
+from prctl.records.schema import COLUMNS
 
 
 class SampleBuffer:
-    """`capacity` rows of `COLUMNS`, NaN until written (NaN outputs: nothing was written)."""
+    """`capacity` rows of `COLUMNS`, indexed by `Column`, NaN until written (NaN outputs:
+    nothing was written)."""
 
     def __init__(self, capacity: int) -> None:
         self.data: NDArray[np.float64] = np.full((capacity, len(COLUMNS)), np.nan)

@@ -19,8 +19,8 @@ from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.plan.inverse_model import CommandTable
-from prctl.records.buffer import COLUMNS
 from prctl.records.schema import (
+    COLUMNS,
     PHASES,
     CountsMeta,
     ErrorMeta,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from enum import StrEnum
+from enum import IntEnum, StrEnum, auto
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar, cast, get_args
 
 from prctl import unique_json
@@ -26,19 +26,36 @@ MODES: tuple[Mode, ...] = get_args(Mode)
 MOVE, SETTLE = 0, 1
 PHASES = ("move", "settle")
 
-#: the samples.csv columns docs/design.md §9 promises, in order (the runner writes more after them)
-SAMPLE_COLUMNS = (
-    "t_s",
-    "lateness_s",
-    "ai0_v",
-    "ai1_v",
-    "ai2_v",
-    "ai3_v",
-    "ao0_v",
-    "ao1_v",
-    "theta_rad",
-    "xoa_m",
-)
+
+class Column(IntEnum):
+    """A samples.csv column: its name is the header's, its value the column's index in a
+    row. docs/design.md §8's ten first (`SAMPLE_COLUMNS`), then the loop's own."""
+
+    t_s = 0
+    lateness_s = auto()
+    ai0_v = auto()
+    ai1_v = auto()
+    ai2_v = auto()
+    ai3_v = auto()
+    ao0_v = auto()
+    ao1_v = auto()
+    theta_rad = auto()
+    xoa_m = auto()
+    k = auto()
+    phase = auto()
+    theta_sp_rad = auto()
+    xoa_sp_m = auto()
+    u_theta_v = auto()
+    u_xoa_v = auto()
+    read_s = auto()
+    compute_s = auto()
+    write_s = auto()
+
+
+#: samples.csv's header, in order
+COLUMNS = tuple(column.name for column in Column)
+#: the columns docs/design.md §8 promises, in order (the runner writes more after them)
+SAMPLE_COLUMNS = COLUMNS[: Column.xoa_m + 1]
 
 
 class RunStatus(StrEnum):

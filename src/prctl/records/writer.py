@@ -21,8 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from prctl.errors import ConfigError
-from prctl.records.buffer import COLUMNS, PHASE, K, SampleBuffer
-from prctl.records.schema import PHASES
+from prctl.records.buffer import SampleBuffer
+from prctl.records.schema import COLUMNS, PHASES, Column
 
 WRITE_INTERVAL_S = 0.5
 
@@ -178,8 +178,8 @@ def format_rows(rows: list[list[float]]) -> str:
     lines = []
     for row in rows:
         cells = [f"{v:.10g}" for v in row]
-        cells[K] = str(int(row[K]))
-        cells[PHASE] = PHASES[int(row[PHASE])]
+        cells[Column.k] = str(int(row[Column.k]))
+        cells[Column.phase] = PHASES[int(row[Column.phase])]
         lines.append(",".join(cells))
     return "".join(line + "\n" for line in lines)
 

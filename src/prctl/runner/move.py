@@ -35,13 +35,13 @@ from prctl.errors import (
 )
 from prctl.plan.moveplan import plan_table
 from prctl.plan.planner import Pose
-from prctl.records import buffer as col
 from prctl.records.buffer import SampleBuffer
 from prctl.records.legacy import write_legacy_inputs
 from prctl.records.liveness import RunDirLock
 from prctl.records.meta import final_meta, initial_meta
 from prctl.records.schema import (
     MOVE,
+    Column,
     ErrorMeta,
     FinalMeta,
     Kind,
@@ -328,8 +328,8 @@ def _zero(board: Board) -> str | None:
 def _played_inputs(samples: SampleBuffer) -> NDArray[np.float64]:
     """A/D volts of the table's ticks whose outputs were written (the legacy ch0..ch3)."""
     rows = samples.rows()
-    played = (rows[:, col.PHASE] == MOVE) & np.isfinite(rows[:, col.AO0])
-    ai: NDArray[np.float64] = rows[played][:, col.AI0 : col.AI3 + 1]
+    played = (rows[:, Column.phase] == MOVE) & np.isfinite(rows[:, Column.ao0_v])
+    ai: NDArray[np.float64] = rows[played][:, Column.ai0_v : Column.ai3_v + 1]
     return ai
 
 

@@ -10,8 +10,7 @@ from numpy.typing import NDArray
 
 from prctl.config import RigConfig
 from prctl.plan.planner import Pose
-from prctl.records import buffer as col
-from prctl.records.schema import CountsMeta, ErrorMeta
+from prctl.records.schema import Column, CountsMeta, ErrorMeta
 from prctl.runner.sensors import ai_lsb
 
 #: settle samples averaged for the final pose (0.1 s at 100 Hz)
@@ -48,11 +47,12 @@ def picture_error(rig: RigConfig, x: float, y: float, final: Pose) -> PictureErr
 
 def final_pose(rows: NDArray[np.float64], n: int = FINAL_SAMPLES) -> tuple[Pose, int] | None:
     """The mean joints of the last `n` recorded ticks, and how many were averaged."""
-    last = rows[np.isfinite(rows[:, col.THETA]) & np.isfinite(rows[:, col.XOA])][-n:]
+    measured = np.isfinite(rows[:, Column.theta_rad]) & np.isfinite(rows[:, Column.xoa_m])
+    last = rows[measured][-n:]
     if last.shape[0] == 0:
         return None
-    pose = Pose(theta=float(last[:, col.THETA].mean()), xoa=float(last[:, col.XOA].mean()))
-    return pose, int(last.shape[0])
+    theta, xoa = last[:, Column.theta_rad].mean(), last[:, Column.xoa_m].mean()
+    return Pose(theta=float(theta), xoa=float(xoa)), int(last.shape[0])
 
 
 def reached(start: float, planned_end: float, final: float, resolution: float) -> float | None:

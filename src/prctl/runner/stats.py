@@ -7,13 +7,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from prctl.records import buffer as col
+from prctl.records.schema import Column
 
 FIGURES = (
-    ("lateness", col.LATENESS),
-    ("read", col.READ),
-    ("compute", col.COMPUTE),
-    ("write", col.WRITE),
+    ("lateness", Column.lateness_s),
+    ("read", Column.read_s),
+    ("compute", Column.compute_s),
+    ("write", Column.write_s),
 )
 
 
