@@ -12,9 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from prctl.atomic import write_bytes_atomic
 from prctl.records.buffer import SampleBuffer
 from prctl.records.schema import COLUMNS, Column
-from prctl.records.writer import SampleWriter, create_run_dir, write_json_atomic
+from prctl.records.writer import SampleWriter, create_run_dir, json_bytes
 
 WHEN = datetime(2026, 3, 4, 5, 6, 7)
 
@@ -31,8 +32,8 @@ def test_run_dirs_are_named_by_time_and_rig_and_never_reused(tmp_path: Path) -> 
 
 def test_meta_json_is_replaced_whole_with_nan_as_null(tmp_path: Path) -> None:
     path = tmp_path / "meta.json"
-    write_json_atomic(path, {"status": "running", "x": 1.5})
-    write_json_atomic(path, {"status": "done", "bad": math.nan, "pair": (1, 2)})
+    write_bytes_atomic(path, json_bytes({"status": "running", "x": 1.5}))
+    write_bytes_atomic(path, json_bytes({"status": "done", "bad": math.nan, "pair": (1, 2)}))
     assert json.loads(path.read_text()) == {"status": "done", "bad": None, "pair": [1, 2]}
     assert [p.name for p in tmp_path.iterdir()] == ["meta.json"]
 

@@ -1,8 +1,8 @@
 """The run directory on disk while a move runs (docs/design.md §8), losing at most a second.
 
-`meta.json` is always whole: written to a temporary file, fsynced and renamed over the
-old one; its final version goes into space allocated when the run starts
-(`ReservedJson`). `samples.csv` grows from a writer thread that, about every half
+`meta.json` is always whole: written by `prctl.atomic` (a temporary file, fsynced,
+renamed over the old one); its final version goes into space allocated when the run
+starts (`ReservedJson`). `samples.csv` grows from a writer thread that, about every half
 second, appends the rows the loop has published since (one `write` a batch, then fsync):
 the loop never waits on the disk, and a killed process leaves every row older than the
 last batch.
@@ -20,6 +20,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from prctl.atomic import fsync_dir
 from prctl.errors import ConfigError
 from prctl.records.buffer import SampleBuffer
 from prctl.records.schema import COLUMNS, PHASES, Column
@@ -98,14 +99,6 @@ def check_runs_dir(runs_dir: Path, rig_name: str) -> None:
         ) from None
 
 
-def _fsync_dir(directory: Path) -> None:
-    fd = os.open(directory, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def json_ready(value: Any) -> Any:
     """`value` as it reads back from JSON: tuples as lists, NaN and infinities as null."""
     if isinstance(value, float) and not math.isfinite(value):
@@ -117,21 +110,9 @@ def json_ready(value: Any) -> Any:
     return value
 
 
-def _json_bytes(doc: dict[str, Any]) -> bytes:
+def json_bytes(doc: dict[str, Any]) -> bytes:
+    """`doc` as meta.json holds it: indented, NaN as null, one newline at the end."""
     return (json.dumps(json_ready(doc), indent=2, allow_nan=False) + "\n").encode()
-
-
-def write_json_atomic(path: Path, doc: dict[str, Any]) -> int:
-    """`doc` as `path`, whole or not at all; its size in bytes."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    data = _json_bytes(doc)
-    with tmp.open("wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    tmp.replace(path)
-    _fsync_dir(path.parent)
-    return len(data)
 
 
 #: what a final meta.json may add to the running one (the timing figures, the problems)
@@ -161,7 +142,7 @@ class ReservedJson:
 
     def replace(self, doc: dict[str, Any]) -> None:
         """`doc` becomes `path`, whole; the reservation is used up."""
-        data = _json_bytes(doc)
+        data = json_bytes(doc)
         try:
             written = 0
             while written < len(data):
@@ -171,7 +152,7 @@ class ReservedJson:
         finally:
             os.close(self._fd)
         self._tmp.replace(self.path)
-        _fsync_dir(self.path.parent)
+        fsync_dir(self.path.parent)
 
 
 def format_rows(rows: list[list[float]]) -> str:

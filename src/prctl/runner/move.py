@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from prctl.atomic import write_bytes_atomic
 from prctl.boards.base import Board, zero_with_retries
 from prctl.clock import Clock
 from prctl.config import RigConfig
@@ -57,8 +58,8 @@ from prctl.records.writer import (
     ReservedJson,
     SampleWriter,
     create_run_dir,
+    json_bytes,
     json_ready,
-    write_json_atomic,
 )
 from prctl.runner.abort import AbortRequest
 from prctl.runner.control import ControlLaw, control_law
@@ -272,9 +273,9 @@ def _open_record(
             meta["kind"] = kind.kind
             if kind.identify is not None:
                 meta["identify"] = kind.identify
-            running = meta_to_json(meta)
-            size = write_json_atomic(run_dir / "meta.json", running)
-            final = ReservedJson(run_dir / "meta.json", size + FINAL_HEADROOM)
+            running = json_bytes(meta_to_json(meta))
+            write_bytes_atomic(run_dir / "meta.json", running)
+            final = ReservedJson(run_dir / "meta.json", len(running) + FINAL_HEADROOM)
             writer = SampleWriter(run_dir / "samples.csv", samples).start()
             opened.pop_all()
     except OSError as exc:
