@@ -20,7 +20,7 @@ from prctl.config import RigConfig
 from prctl.errors import ConfigError
 from prctl.plan.planner import Pose
 from prctl.records.reader import RunRecord
-from prctl.records.schema import optional
+from prctl.records.schema import missing_as_none
 from prctl.runner.outcome import picture_error
 
 
@@ -54,7 +54,7 @@ def written_ticks(ao0: FloatArray, ao1: FloatArray) -> int:
 
 def measured_final(record: RunRecord, column: Literal["theta_rad", "xoa_m"]) -> float:
     """The run's reported final joint (settled and averaged), else its last reading."""
-    final = optional(lambda: record.meta["final"])
+    final = missing_as_none(lambda: record.meta["final"])
     if final is not None:
         return float(final[column])
     readings = record.samples[column]
@@ -89,7 +89,7 @@ def replay(record: RunRecord, plant: RigConfig) -> Replay:
         for name, column in axes
     }
     error = picture_error(plant, x, y, sim.final)
-    measured = optional(lambda: record.meta["error_pu"]) or {"x": None, "y": None}
+    measured = missing_as_none(lambda: record.meta["error_pu"]) or {"x": None, "y": None}
     comparison = Comparison(
         theta=joints["theta"],
         xoa=joints["xoa"],

@@ -16,7 +16,7 @@ from prctl.records.schema import (
     RunStatus,
     meta_from_json,
     meta_to_json,
-    optional,
+    missing_as_none,
     parse_meta,
 )
 from tests.synthrun import MakeRun
@@ -67,12 +67,12 @@ def test_a_lister_asks_only_what_it_names() -> None:
         meta_from_json([half_made])
 
 
-def test_optional_is_none_only_where_the_key_is_absent() -> None:
+def test_missing_as_none_is_none_only_where_the_key_is_absent() -> None:
     meta = meta_from_json({"status": "failed", "rig": "prototype", "final": None}, ())
-    assert optional(lambda: meta["rt"]) is None
-    assert optional(lambda: meta["status"]) is RunStatus.FAILED
+    assert missing_as_none(lambda: meta["rt"]) is None
+    assert missing_as_none(lambda: meta["status"]) is RunStatus.FAILED
     with pytest.raises(TypeError):
-        optional(lambda: meta["final"]["samples"])  # type: ignore[index]
+        missing_as_none(lambda: meta["final"]["samples"])  # type: ignore[index]
 
 
 def test_a_key_given_twice_at_any_depth_is_not_a_record(make_run: MakeRun) -> None:

@@ -14,7 +14,7 @@ from functools import partial
 from typing import Any, Literal, get_args
 
 from prctl.records.reader import RunRecord
-from prctl.records.schema import Meta, optional
+from prctl.records.schema import Meta, missing_as_none
 from prctl.units import DEFAULT_LENGTH_UNIT, shown_length
 
 Read = Callable[[Meta], object]
@@ -137,7 +137,7 @@ def summary_rows(
     value the runner added; lengths in `length_unit` (a unit name `units` knows)."""
     rows = []
     for label, read, show in _rows(_length_in(length_unit)):
-        value = optional(partial(read, record.meta))
+        value = missing_as_none(partial(read, record.meta))
         if _present(value):
             rows.append((label, show(value)))
     for key, value in record.meta.items():

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from prctl.figures.canvas import new_figure
 from prctl.figures.joints import TIME_LABEL
 from prctl.records.reader import FloatArray, RunRecord
-from prctl.records.schema import optional
+from prctl.records.schema import missing_as_none
 
 MS_PER_S = 1e3
 HISTOGRAM_BINS = 50
@@ -41,7 +41,7 @@ def overrun_ticks(samples: dict[str, FloatArray], period: float) -> NDArray[np.i
 
 def lateness_p99(record: RunRecord) -> float | None:
     """The run's reported p99 lateness (s), else the samples' own; None without either."""
-    reported = optional(lambda: record.meta["timing"]["lateness_p99_s"])
+    reported = missing_as_none(lambda: record.meta["timing"]["lateness_p99_s"])
     if reported is not None:
         return float(reported)
     lateness = record.samples["lateness_s"]
@@ -56,7 +56,7 @@ def timing_figure(record: RunRecord) -> Figure:
     period = float(record.meta["timing"]["period_s"])
     missed = overrun_ticks(record.samples, period)
     overrun_label = f"overruns (busy ≥ 1 period): {missed.size} seen"
-    reported = optional(lambda: record.meta["timing"]["overruns"])
+    reported = missing_as_none(lambda: record.meta["timing"]["overruns"])
     if reported is not None:
         overrun_label += f", {reported} reported"
 

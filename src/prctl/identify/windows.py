@@ -18,7 +18,7 @@ from prctl.identify.excitation import AXES, Axis
 from prctl.identify.fit import EXPERIMENT_KEYS, MOVE_KEYS, Window
 from prctl.plan.planner import Pose
 from prctl.records.reader import RunRecord
-from prctl.records.schema import optional
+from prctl.records.schema import missing_as_none
 from prctl.replay import recorded_start, written_ticks
 
 POT_COLUMN = {"theta": "ai1_v", "xoa": "ai3_v"}
@@ -29,8 +29,8 @@ MIN_TICKS = 50
 
 
 def is_experiment(record: RunRecord) -> bool:
-    identify = optional(lambda: record.meta["identify"])
-    return optional(lambda: record.meta["kind"]) == "identify" and bool(
+    identify = missing_as_none(lambda: record.meta["identify"])
+    return missing_as_none(lambda: record.meta["kind"]) == "identify" and bool(
         identify and identify["segments"]
     )
 

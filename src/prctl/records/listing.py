@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from prctl.records.liveness import as_read
-from prctl.records.schema import LISTED_KEYS, Meta, RunStatus, optional, parse_meta
+from prctl.records.schema import LISTED_KEYS, Meta, RunStatus, missing_as_none, parse_meta
 from prctl.records.summary import summary_lines
 from prctl.records.writer import json_ready
 
@@ -22,11 +22,11 @@ def run_record(run_dir: Path, meta: Meta) -> dict[str, Any]:
         {
             "dir": str(run_dir),
             "status": meta["status"].value,
-            "reason": optional(lambda: meta["reason"]),
-            "mode": optional(lambda: meta["mode"]),
-            "target": optional(lambda: meta["target"]),
-            "error_pu": optional(lambda: meta["error_pu"]),
-            "started": optional(lambda: meta["times"]["started"]),
+            "reason": missing_as_none(lambda: meta["reason"]),
+            "mode": missing_as_none(lambda: meta["mode"]),
+            "target": missing_as_none(lambda: meta["target"]),
+            "error_pu": missing_as_none(lambda: meta["error_pu"]),
+            "started": missing_as_none(lambda: meta["times"]["started"]),
         }
     )
     return record
@@ -36,7 +36,7 @@ def outcome(run_dir: Path, meta: Meta, exit_code: int) -> dict[str, Any]:
     """A finished run for `status`'s `last`: the record, exit code and closing summary."""
     return run_record(run_dir, meta) | {
         "exit_code": exit_code,
-        "outputs_zeroed": bool(optional(lambda: meta["outputs_zeroed"])),
+        "outputs_zeroed": bool(missing_as_none(lambda: meta["outputs_zeroed"])),
         "summary": summary_lines(meta),
     }
 

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from prctl.config import RigConfig, load_rig, validate_rig
 from prctl.errors import ConfigError
 from prctl.records.liveness import as_read
-from prctl.records.schema import SAMPLE_COLUMNS, Meta, optional, parse_meta
+from prctl.records.schema import SAMPLE_COLUMNS, Meta, missing_as_none, parse_meta
 from prctl.records.tablefile import read_table_csv
 
 FloatArray = NDArray[np.float64]
@@ -139,7 +139,7 @@ def load_run(run_dir: Path | str) -> RunRecord:
 
 def record_rig(record: RunRecord) -> RigConfig:
     """The rig the run used: its config snapshot in meta.json, else the rig by name."""
-    snapshot = optional(lambda: record.meta["config"])
+    snapshot = missing_as_none(lambda: record.meta["config"])
     if isinstance(snapshot, Mapping):
         return validate_rig(snapshot, f"{record.path / 'meta.json'}: config")
     return load_rig(str(record.meta["rig"]))

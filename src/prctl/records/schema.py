@@ -261,7 +261,7 @@ def lookup(doc: object, dotted: str) -> Any:
     return node
 
 
-def optional(read: Callable[[], T]) -> T | None:
+def missing_as_none(read: Callable[[], T]) -> T | None:
     """`read()`, or None where the record lacks the key (an older or half-made run).
 
     Readers index `Meta` inside `read` rather than calling `.get`: mypy checks an index

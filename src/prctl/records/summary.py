@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from prctl.records.schema import Meta, PlannedMeta, RunStatus, StartMeta, optional
+from prctl.records.schema import Meta, PlannedMeta, RunStatus, StartMeta, missing_as_none
 from prctl.units import shown_length, typed_length_unit
 
 #: how to obtain real time when the kernel refused it, appended to the summary's line
@@ -56,22 +56,22 @@ def summary_lines(meta: Meta) -> list[str]:
     """The closing summary of a run from its final `meta.json`."""
     timing = meta["timing"]
     status = meta["status"]
-    head = f"{status}" + (f": {meta['reason']}" if optional(lambda: meta["reason"]) else "")
-    unit = typed_length_unit(optional(lambda: meta["target"]["x"]))
-    board = optional(lambda: meta["board"])
+    head = f"{status}" + (f": {meta['reason']}" if missing_as_none(lambda: meta["reason"]) else "")
+    unit = typed_length_unit(missing_as_none(lambda: meta["target"]["x"]))
+    board = missing_as_none(lambda: meta["board"])
     lines = [head] if board is None else [head, f"board {board} ({board_kind(board)})"]
     lines += [
         f"mode {meta['mode']}, {timing['ticks']} ticks of {timing['period_s'] * 1e3:g} ms "
         f"({timing['table_ticks']} table + {timing['settle_ticks']} settle planned)",
     ]
-    final = optional(lambda: meta["final"])
+    final = missing_as_none(lambda: meta["final"])
     if final is not None:
         lines.append(
             f"final pose: theta {final['theta_rad']:+.5f} rad, "
             f"xoa {shown_length(final['xoa_m'], unit)} "
             f"(mean of the last {final['samples']} samples)"
         )
-        reached_x = optional(lambda: final["picture_x_m"])
+        reached_x = missing_as_none(lambda: final["picture_x_m"])
         if reached_x is not None:
             lines.append(
                 f"picture point reached: x {shown_length(reached_x, unit)}, "
@@ -82,13 +82,13 @@ def summary_lines(meta: Meta) -> list[str]:
             f"error per unit (target − reached, over the target): x {_pct(error['x'])}, "
             f"y {_pct(error['y'])}"
         )
-        counts = optional(lambda: meta["error_counts"])
+        counts = missing_as_none(lambda: meta["error_counts"])
         if counts is not None:
             lines.append(
                 f"error in A/D counts: theta {_counts(counts['theta'])}, "
                 f"xoa {_counts(counts['xoa'])}"
             )
-    settle = optional(lambda: meta["settle"])
+    settle = missing_as_none(lambda: meta["settle"])
     if settle is not None and settle["ended"] is not None:
         tol = settle["tolerance"]
         within = (
@@ -100,7 +100,7 @@ def summary_lines(meta: Meta) -> list[str]:
         else:
             lines.append(f"settle: time limit of {settle['time_s']:.2f} s reached before {within}")
     # Only a move that ran to its end can tell a stuck axis from an interrupted one.
-    reached = optional(lambda: meta["reached"]) if status is RunStatus.COMPLETED else None
+    reached = missing_as_none(lambda: meta["reached"]) if status is RunStatus.COMPLETED else None
     covered = [] if reached is None else [("theta", reached["theta"]), ("xoa", reached["xoa"])]
     for axis, fraction in covered:
         if fraction is not None and math.isfinite(fraction) and fraction < STUCK_FRACTION:
@@ -108,30 +108,33 @@ def summary_lines(meta: Meta) -> list[str]:
                 f"warning: {axis} covered only {fraction * 100:.0f} % of its planned travel: "
                 "the axis stuck (docs/design.md §5); --mode pid corrects this"
             )
-    late = [optional(lambda: timing["lateness_p50_s"]), optional(lambda: timing["lateness_p99_s"])]
-    late.append(optional(lambda: timing["lateness_max_s"]))
-    overruns = optional(lambda: timing["overruns"]) or 0
-    skipped = optional(lambda: timing["skipped_periods"]) or 0
+    late = [
+        missing_as_none(lambda: timing["lateness_p50_s"]),
+        missing_as_none(lambda: timing["lateness_p99_s"]),
+        missing_as_none(lambda: timing["lateness_max_s"]),
+    ]
+    overruns = missing_as_none(lambda: timing["overruns"]) or 0
+    skipped = missing_as_none(lambda: timing["skipped_periods"]) or 0
     lines.append(
         f"lateness p50 {_ms(late[0])}, p99 {_ms(late[1])}, max {_ms(late[2])}; "
         f"{overruns} overruns, {skipped} skipped periods"
     )
     read, compute = (
-        optional(lambda: timing["read_p99_s"]),
-        optional(lambda: timing["compute_p99_s"]),
+        missing_as_none(lambda: timing["read_p99_s"]),
+        missing_as_none(lambda: timing["compute_p99_s"]),
     )
-    write = optional(lambda: timing["write_p99_s"])
+    write = missing_as_none(lambda: timing["write_p99_s"])
     lines.append(
         f"I/O p99: read {_ms(read)}, compute {_ms(compute)}, write {_ms(write)}; "
         f"{meta['clipped_samples']['total']} D/A samples clipped"
     )
-    link = optional(lambda: meta["board_counts"]) or {}
+    link = missing_as_none(lambda: meta["board_counts"]) or {}
     if link.get("late_replies"):
         lines.append(
             f"link: {link['late_replies']} requests sent again after a late reply (a busy "
             "machine or a noisy line; see each tick's read_s and write_s in samples.csv)"
         )
-    rt = optional(lambda: meta["rt"]) or {}
+    rt = missing_as_none(lambda: meta["rt"]) or {}
     if rt.get("requested_priority") is not None:
         got = f"{rt['sched_policy']} {rt['sched_priority']}"
         if rt.get("sched_error"):
@@ -141,5 +144,7 @@ def summary_lines(meta: Meta) -> list[str]:
         lines.append(f"real-time: {got}, {lock}" + (f"; {GRANT_RT}" if refused else ""))
     zeroed = "yes" if meta["outputs_zeroed"] else "NO: check the amplifier's enable"
     lines.append(f"outputs zeroed: {zeroed}")
-    lines.extend(f"problem: {problem}" for problem in optional(lambda: meta["problems"]) or [])
+    lines.extend(
+        f"problem: {problem}" for problem in missing_as_none(lambda: meta["problems"]) or []
+    )
     return lines
