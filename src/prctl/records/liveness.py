@@ -30,7 +30,10 @@ class RunDirLock:
             raise
 
     def release(self) -> None:
-        os.close(self._fd)
+        """Let go of the lock (again: nothing)."""
+        if self._fd >= 0:
+            os.close(self._fd)
+            self._fd = -1
 
 
 def is_held(run_dir: Path) -> bool:

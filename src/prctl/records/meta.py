@@ -25,6 +25,8 @@ from prctl.records.schema import (
     CountsMeta,
     ErrorMeta,
     FinalMeta,
+    IdentifyMeta,
+    Kind,
     Meta,
     Mode,
     PlannedMeta,
@@ -73,6 +75,8 @@ def initial_meta(
     table: CommandTable,
     mode: Mode,
     settle_ticks: int,
+    kind: Kind,
+    identify: IdentifyMeta | None,
 ) -> Meta:
     """Everything known before the loop starts; `status` is `running`."""
     tr = table.trajectory
@@ -112,6 +116,9 @@ def initial_meta(
             "xoa": rig.xoa.pid.model_dump()
             | {"units": "V/m, V/(m*s), V*s/m; derivative_cutoff Hz, tolerance m"},
         }
+    meta["kind"] = kind
+    if identify is not None:
+        meta["identify"] = identify
     return meta
 
 
@@ -155,5 +162,16 @@ def final_meta(
     done["board_counts"] = board_counts
     done["outputs_zeroed"] = outputs_zeroed
     done["problems"] = problems
+    done["times"] = meta["times"] | {"ended": now_iso()}
+    return done
+
+
+def unfinished_meta(meta: Meta, reason: str) -> Meta:
+    """The end of a record whose run left before its outcome was assembled (an exception
+    nothing turned into one): `failed`, why, when; the rest as when the run started, so
+    the outputs are not claimed zeroed."""
+    done = meta.copy()
+    done["status"] = RunStatus.FAILED
+    done["reason"] = reason
     done["times"] = meta["times"] | {"ended": now_iso()}
     return done

@@ -154,6 +154,11 @@ class ReservedJson:
         self._tmp.replace(self.path)
         fsync_dir(self.path.parent)
 
+    def discard(self) -> None:
+        """Give the space back unused (a record that never started)."""
+        os.close(self._fd)
+        self._tmp.unlink(missing_ok=True)
+
 
 def format_rows(rows: list[list[float]]) -> str:
     lines = []

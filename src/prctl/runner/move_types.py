@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from prctl.plan.inverse_model import CommandTable
-from prctl.records.schema import IdentifyMeta, Kind, Meta, Mode, RunStatus, TargetMeta
+from prctl.records.schema import IdentifyMeta, Meta, Mode, RunStatus, TargetMeta
 from prctl.runner.start import StartPose
 
 
@@ -63,14 +63,6 @@ class RunResult:
     exit_code: int
     run_dir: Path
     meta: Meta = field(repr=False)
-
-
-@dataclass(frozen=True)
-class RecordKind:
-    """What meta.json says a run is: its kind and, for an identify run, its excitation."""
-
-    kind: Kind
-    identify: IdentifyMeta | None
 
 
 @dataclass(frozen=True)

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-from prctl.boards.base import Board
-from prctl.clock import Clock
-from prctl.config import RigConfig
-from prctl.records.buffer import SampleBuffer
+from prctl.records.recording import Recording
 from prctl.records.schema import PHASES, Column
+from prctl.runner.context import RunContext
 from prctl.runner.control import ControlLaw
 from prctl.runner.loop import FixedRateLoop
-from prctl.runner.progress import Progress, ProgressCallback
+from prctl.runner.progress import Progress
 from prctl.runner.safety import SafetyMonitor
 
 #: ticks between progress snapshots (0.1 s at 100 Hz)
@@ -20,25 +18,17 @@ class MoveTick:
     """The loop's per-tick work; also counts clipped D/A samples."""
 
     def __init__(
-        self,
-        rig: RigConfig,
-        board: Board,
-        clock: Clock,
-        law: ControlLaw,
-        samples: SampleBuffer,
-        safety: SafetyMonitor,
-        loop: FixedRateLoop,
-        progress: ProgressCallback | None,
-        run_dir: str,
+        self, ctx: RunContext, law: ControlLaw, loop: FixedRateLoop, record: Recording
     ) -> None:
-        self.board = board
-        self.now = clock.now
+        rig = ctx.rig
+        self.board = ctx.board
+        self.now = ctx.clock.now
         self.law = law
-        self.samples = samples
-        self.safety = safety
+        self.samples = record.samples
+        self.safety = SafetyMonitor(rig, law.schedule, ctx.must_move)
         self.loop = loop
-        self.progress = progress
-        self.run_dir = run_dir
+        self.progress = ctx.notify
+        self.run_dir = str(record.run_dir)
         # pot volts to joints (docs/design.md §2's Kc1, Kc2 and offsets)
         self.theta_gain, self.theta_offset = rig.theta.sensor_gain, rig.theta.sensor_offset
         self.xoa_gain, self.xoa_offset = rig.xoa.sensor_gain, rig.xoa.sensor_offset
@@ -93,7 +83,7 @@ class MoveTick:
             row[Column.ao1_v] = ao1
         finally:
             self.samples.publish()
-        if self.progress is not None and k % PROGRESS_EVERY == 0:
+        if k % PROGRESS_EVERY == 0:
             self.progress(self.snapshot())
 
     def snapshot(self) -> Progress:

@@ -1,0 +1,80 @@
+"""One run as every part of playing it sees it, fixed once the table is confirmed.
+
+`run_table` builds it after the confirmation and hands it on whole: the player that
+runs the table (today the fixed-rate loop and its `MoveTick`), the record it writes
+(`open_record`) and the outcome assembled at the end (`ending`) read the same values
+instead of each taking its own list of them. A second way to play a table (polling rows
+a board recorded) takes the same context, opens the same record and ends the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from prctl.boards.base import Board
+from prctl.clock import Clock
+from prctl.config import RigConfig
+from prctl.records.meta import initial_meta
+from prctl.records.recording import Recording
+from prctl.records.schema import IdentifyMeta, Kind, Meta
+from prctl.runner.abort import AbortRequest
+from prctl.runner.move_types import MoveOptions, PlannedMove
+from prctl.runner.progress import ProgressCallback
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """The rig, the board and its clock, the confirmed plan, how to run it, and who may
+    stop it or watch it."""
+
+    rig: RigConfig
+    board: Board
+    clock: Clock
+    planned: PlannedMove
+    options: MoveOptions
+    abort: AbortRequest
+    #: called from the player's thread (`ProgressCallback`)
+    notify: ProgressCallback
+    #: what meta.json says the run is, and for an identify run how its excitation was made
+    kind: Kind = "move"
+    identify: IdentifyMeta | None = None
+    #: per table tick, where frozen pots mean a dead sensor (None: a move's rule,
+    #: see `SafetyMonitor`)
+    must_move: list[bool] | None = None
+
+    @property
+    def settle_ticks(self) -> int:
+        control = self.rig.control
+        return round(control.settle_time / control.period)
+
+    @property
+    def ticks(self) -> int:
+        """The most ticks the run may record: the table's, then the settle's."""
+        return self.planned.table.trajectory.ticks + self.settle_ticks
+
+    def running_meta(self) -> Meta:
+        """meta.json as the run starts (`running`)."""
+        planned = self.planned
+        return initial_meta(
+            rig=self.rig,
+            board=self.board,
+            board_url=self.options.board_url,
+            clock=self.clock,
+            target=planned.target.as_meta(),
+            start=planned.start.as_meta(),
+            table=planned.table,
+            mode=self.options.mode,
+            settle_ticks=self.settle_ticks,
+            kind=self.kind,
+            identify=self.identify,
+        )
+
+    def open_record(self) -> Recording:
+        """The run's record, started (`RecordError` when the disk cannot take it)."""
+        return Recording.open(
+            self.options.runs_dir,
+            self.rig.name,
+            self.planned.table,
+            self.running_meta(),
+            self.ticks,
+        )
