@@ -45,7 +45,7 @@ def documented_columns() -> list[str]:
 def test_the_sample_columns_are_the_documented_header_and_index_a_row() -> None:
     assert list(COLUMNS) == documented_columns()
     assert SAMPLE_COLUMNS == COLUMNS[:10] and SAMPLE_COLUMNS[-1] == "xoa_m"
-    assert [COLUMNS[column] for column in Column] == [column.name for column in Column]
+    assert Column._asdict() == {name: index for index, name in enumerate(documented_columns())}
     assert (Column.t_s, Column.k, Column.write_s) == (0, 10, 18)
 
 

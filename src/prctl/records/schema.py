@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from enum import IntEnum, StrEnum, auto
-from typing import Any, Literal, NotRequired, TypedDict, TypeVar, cast, get_args
+from enum import StrEnum
+from typing import Any, Literal, NamedTuple, NotRequired, TypedDict, TypeVar, cast, get_args
 
 from prctl import unique_json
 from prctl.errors import EXIT_ABORTED, EXIT_OK, DuplicateKeyError
@@ -27,33 +27,36 @@ MOVE, SETTLE = 0, 1
 PHASES = ("move", "settle")
 
 
-class Column(IntEnum):
-    """A samples.csv column: its name is the header's, its value the column's index in a
-    row. docs/design.md §8's ten first (`SAMPLE_COLUMNS`), then the loop's own."""
+class SampleColumns(NamedTuple):
+    """samples.csv's columns in order, a field each, named as the header names it:
+    docs/design.md §8's ten first (`SAMPLE_COLUMNS`), then the loop's own. Its one
+    instance, `Column`, holds each column's index in a row."""
 
-    t_s = 0
-    lateness_s = auto()
-    ai0_v = auto()
-    ai1_v = auto()
-    ai2_v = auto()
-    ai3_v = auto()
-    ao0_v = auto()
-    ao1_v = auto()
-    theta_rad = auto()
-    xoa_m = auto()
-    k = auto()
-    phase = auto()
-    theta_sp_rad = auto()
-    xoa_sp_m = auto()
-    u_theta_v = auto()
-    u_xoa_v = auto()
-    read_s = auto()
-    compute_s = auto()
-    write_s = auto()
+    t_s: int
+    lateness_s: int
+    ai0_v: int
+    ai1_v: int
+    ai2_v: int
+    ai3_v: int
+    ao0_v: int
+    ao1_v: int
+    theta_rad: int
+    xoa_m: int
+    k: int
+    phase: int
+    theta_sp_rad: int
+    xoa_sp_m: int
+    u_theta_v: int
+    u_xoa_v: int
+    read_s: int
+    compute_s: int
+    write_s: int
 
 
+#: each column's index in a row (`row[Column.theta_rad]`): a plain int, cheap in the loop
+Column = SampleColumns(*range(len(SampleColumns._fields)))
 #: samples.csv's header, in order
-COLUMNS = tuple(column.name for column in Column)
+COLUMNS: tuple[str, ...] = SampleColumns._fields
 #: the columns docs/design.md §8 promises, in order (the runner writes more after them)
 SAMPLE_COLUMNS = COLUMNS[: Column.xoa_m + 1]
 
