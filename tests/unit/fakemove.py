@@ -1,7 +1,7 @@
 """Running a whole move on the fake board in virtual time, and reading its record back.
 
-Shared by test_runner_move.py and test_runner_move_aborts.py; their `rig` fixture is in
-conftest.py.
+Shared by test_runner_move.py, test_runner_move_aborts.py and test_records_recording.py;
+their `rig` fixture is in conftest.py.
 """
 
 from __future__ import annotations

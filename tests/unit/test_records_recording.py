@@ -196,7 +196,8 @@ from prctl.config import load_rig
 from tests.unit.test_records_recording import ROWS, add_rows, open_record
 record = open_record(load_rig("prototype"), Path(sys.argv[1]))
 add_rows(record, ROWS)
-while record._writer.written < ROWS:
+samples = record.run_dir / "samples.csv"
+while len(samples.read_text().splitlines()) < 1 + ROWS:  # the writer's next batch
     time.sleep(0.01)
 print(record.run_dir, flush=True)
 time.sleep(60)
