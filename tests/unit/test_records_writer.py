@@ -12,9 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prctl.records import buffer as col
-from prctl.records.buffer import COLUMNS, SampleBuffer
-from prctl.records.writer import SampleWriter, create_run_dir, write_json_atomic
+from prctl.atomic import write_bytes_atomic
+from prctl.records.buffer import SampleBuffer
+from prctl.records.schema import COLUMNS, Column
+from prctl.records.writer import SampleWriter, create_run_dir, json_bytes
 
 WHEN = datetime(2026, 3, 4, 5, 6, 7)
 
@@ -31,8 +32,8 @@ def test_run_dirs_are_named_by_time_and_rig_and_never_reused(tmp_path: Path) -> 
 
 def test_meta_json_is_replaced_whole_with_nan_as_null(tmp_path: Path) -> None:
     path = tmp_path / "meta.json"
-    write_json_atomic(path, {"status": "running", "x": 1.5})
-    write_json_atomic(path, {"status": "done", "bad": math.nan, "pair": (1, 2)})
+    write_bytes_atomic(path, json_bytes({"status": "running", "x": 1.5}))
+    write_bytes_atomic(path, json_bytes({"status": "done", "bad": math.nan, "pair": (1, 2)}))
     assert json.loads(path.read_text()) == {"status": "done", "bad": None, "pair": [1, 2]}
     assert [p.name for p in tmp_path.iterdir()] == ["meta.json"]
 
@@ -41,10 +42,10 @@ def fill(buffer: SampleBuffer, n: int) -> None:
     for i in range(n):
         row = buffer.next_row()
         row[:] = i + 0.5
-        row[col.K] = i
-        row[col.PHASE] = i % 2
+        row[Column.k] = i
+        row[Column.phase] = i % 2
         if i == 2:
-            row[col.AO0] = math.nan
+            row[Column.ao0_v] = math.nan
         buffer.publish()
 
 
@@ -60,9 +61,9 @@ def test_the_writer_appends_published_rows_while_running(tmp_path: Path) -> None
     lines = path.read_text().splitlines()
     assert len(lines) == 6
     cells = lines[3].split(",")
-    assert cells[col.K] == "2" and cells[col.PHASE] == "move"
-    assert cells[col.AO0] == "nan" and float(cells[col.T]) == 2.5
-    assert lines[2].split(",")[col.PHASE] == "settle"
+    assert cells[Column.k] == "2" and cells[Column.phase] == "move"
+    assert cells[Column.ao0_v] == "nan" and float(cells[Column.t_s]) == 2.5
+    assert lines[2].split(",")[Column.phase] == "settle"
     fill(buffer, 3)  # rows 5..7
     writer.close()
     data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from enum import StrEnum
-from typing import Any, Literal, NotRequired, TypedDict, TypeVar, cast, get_args
+from typing import Any, Literal, NamedTuple, NotRequired, TypedDict, TypeVar, cast, get_args
 
 from prctl import unique_json
 from prctl.errors import EXIT_ABORTED, EXIT_OK, DuplicateKeyError
@@ -26,19 +26,39 @@ MODES: tuple[Mode, ...] = get_args(Mode)
 MOVE, SETTLE = 0, 1
 PHASES = ("move", "settle")
 
-#: the samples.csv columns docs/design.md §9 promises, in order (the runner writes more after them)
-SAMPLE_COLUMNS = (
-    "t_s",
-    "lateness_s",
-    "ai0_v",
-    "ai1_v",
-    "ai2_v",
-    "ai3_v",
-    "ao0_v",
-    "ao1_v",
-    "theta_rad",
-    "xoa_m",
-)
+
+class SampleColumns(NamedTuple):
+    """samples.csv's columns in order, a field each, named as the header names it:
+    docs/design.md §8's ten first (`SAMPLE_COLUMNS`), then the loop's own. Its one
+    instance, `Column`, holds each column's index in a row."""
+
+    t_s: int
+    lateness_s: int
+    ai0_v: int
+    ai1_v: int
+    ai2_v: int
+    ai3_v: int
+    ao0_v: int
+    ao1_v: int
+    theta_rad: int
+    xoa_m: int
+    k: int
+    phase: int
+    theta_sp_rad: int
+    xoa_sp_m: int
+    u_theta_v: int
+    u_xoa_v: int
+    read_s: int
+    compute_s: int
+    write_s: int
+
+
+#: each column's index in a row (`row[Column.theta_rad]`): a plain int, cheap in the loop
+Column = SampleColumns(*range(len(SampleColumns._fields)))
+#: samples.csv's header, in order
+COLUMNS: tuple[str, ...] = SampleColumns._fields
+#: the columns docs/design.md §8 promises, in order (the runner writes more after them)
+SAMPLE_COLUMNS = COLUMNS[: Column.xoa_m + 1]
 
 
 class RunStatus(StrEnum):
@@ -244,7 +264,7 @@ def lookup(doc: object, dotted: str) -> Any:
     return node
 
 
-def optional(read: Callable[[], T]) -> T | None:
+def missing_as_none(read: Callable[[], T]) -> T | None:
     """`read()`, or None where the record lacks the key (an older or half-made run).
 
     Readers index `Meta` inside `read` rather than calling `.get`: mypy checks an index
