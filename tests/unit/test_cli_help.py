@@ -8,13 +8,12 @@ from pathlib import Path
 import pytest
 
 import prctl
+from prctl.cli.app import app
 from tests.unit.cli import one_error_line
 from tests.unit.cli import prctl as run_prctl
 
-COMMANDS = (
-    "plan", "check-config", "run", "boards", "zero", "plot", "compare", "serve", "move",
-    "status", "abort",
-)  # fmt: skip
+#: every command the app registers, so that a new one is checked with no edit here
+COMMANDS = tuple(str(info.name) for info in app.registered_commands)
 
 
 def test_version_prints_the_version() -> None:
