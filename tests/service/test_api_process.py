@@ -20,13 +20,15 @@ import pytest
 
 from prctl.config import load_rig
 from prctl.runner import Target
-from prctl.service import channel
+from prctl.service import channel, messages
 from prctl.service.api_process import PUBLISHED_AT, LoopLink
 from prctl.service.controller import MoveSettings
+from prctl.service.messages import AbortCall, JobReply, MoveCall, Replied, ToLoop
 from prctl.service.protocol import RequestError, encode
+from prctl.service.replies import Aborting, Started
 from prctl.service.snapshot import SIZE, Snapshot, SnapshotTooLargeError
 
-MOVE = {"run_dir": "runs/r1", "label": "x", "aborting": False, "progress": None}
+MOVE: dict[str, Any] = {"run_dir": "runs/r1", "label": "x", "aborting": False, "progress": None}
 
 
 def status(**fields: Any) -> dict[str, Any]:
@@ -41,7 +43,7 @@ class FakeLoop:
     def __init__(self, snapshot: Snapshot) -> None:
         self.snapshot = snapshot
         self.sock, self.theirs = channel.pair()
-        self.received: list[dict[str, Any]] = []
+        self.received: list[ToLoop] = []
         self.release = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -50,16 +52,17 @@ class FakeLoop:
         self.snapshot.publish(encode(fields))
 
     def _run(self) -> None:
-        while (got := channel.receive(self.sock)) is not None:
-            message = got[0]
-            self.received.append(message)
-            if message["op"] == "abort":
+        while (got := channel.receive(self.sock, messages.to_loop)) is not None:
+            call = got[0]
+            self.received.append(call)
+            reply: JobReply
+            if isinstance(call, AbortCall):
                 self.publish(status(state="moving", move=MOVE | {"aborting": True}))
-                reply = {"aborting": True, "run_dir": MOVE["run_dir"]}
+                reply = Aborting(MOVE["run_dir"])
             else:
                 self.release.wait(5)
-                reply = {"state": "started", "run_dir": MOVE["run_dir"]}
-            channel.send(self.sock, {"id": message["id"], "ok": True, "reply": reply})
+                reply = Started(MOVE["run_dir"])
+            channel.send(self.sock, Replied(call.id, reply))
 
     def close(self) -> None:
         self.sock.shutdown(socket.SHUT_RDWR)  # wakes the reader
@@ -89,7 +92,7 @@ def test_many_aborts_at_once_cross_to_the_loop_once(loop: tuple[FakeLoop, LoopLi
     for thread in threads:
         thread.join()
     assert replies == [{"aborting": True, "run_dir": "runs/r1"}] * 20
-    assert [m["op"] for m in fake.received] == ["abort"]
+    assert [type(m) for m in fake.received] == [AbortCall]
 
 
 def test_an_abort_with_no_move_never_reaches_the_loop(loop: tuple[FakeLoop, LoopLink]) -> None:
@@ -118,7 +121,7 @@ def test_while_a_move_is_handed_over_others_are_busy_here(
     fake.publish(status(state="moving", move=MOVE))
     with pytest.raises(RequestError, match=r"a move is running \(runs/r1\)"):
         link.move(Target(0.0, 0.0), "feedforward", None, "b")
-    assert [m["op"] for m in fake.received] == ["move"]
+    assert [type(m) for m in fake.received] == [MoveCall]
 
 
 def test_status_comes_from_the_snapshot_with_the_inputs_aged(

@@ -3,10 +3,10 @@
 `prctl serve` forks this process before it opens the board (no thread exists yet, so
 the fork copies no lock held mid-call), and hands it the listening socket once the
 board is open (`prctl.service.channel`). It serves the socket with `ApiServer` and
-`Handlers` as one process would, but its backend is `LoopLink`: `status` reads the
-snapshot the loop publishes (`prctl.service.snapshot`), and only a move, a zero or an
-abort crosses the channel to the loop process (`prctl.service.channel`), one job and one
-abort at a time, the rest refused here as busy. Whatever the clients send, the loop
+`Handlers`, whose backend is `LoopLink`: `status` reads the snapshot the loop publishes
+(`prctl.service.snapshot`), and only a move, a zero or an abort crosses the channel to
+the loop process (as the calls of `prctl.service.messages`), one job and one abort at
+a time, the rest refused here as busy. Whatever the clients send, the loop
 process sees a few messages per move.
 
 Stop signals are ignored here: the loop process takes them (it is systemd's main PID)
@@ -32,13 +32,23 @@ from prctl.config import RigConfig
 from prctl.errors import ApiErrorCode
 from prctl.records.schema import Mode
 from prctl.runner import Target
-from prctl.service import channel
+from prctl.service import channel, messages
 from prctl.service.answer import Answer
 from prctl.service.controller import MoveSettings
 from prctl.service.handlers import Handlers
 from prctl.service.jobs import ANSWER_TIMEOUT_S
+from prctl.service.messages import (
+    AbortCall,
+    JobReply,
+    MoveCall,
+    Ready,
+    Replied,
+    ToLoop,
+    ZeroCall,
+    busy_refusal,
+)
 from prctl.service.protocol import RequestError
-from prctl.service.replies import Forwarded
+from prctl.service.replies import Aborting, Forwarded
 from prctl.service.server import ApiServer
 from prctl.service.snapshot import Snapshot
 
@@ -61,7 +71,7 @@ class LoopLink:
         self._sock = sock
         self._snapshot = snapshot
         self._ids = itertools.count(1)
-        self._pending: dict[int, Answer[dict[str, Any]]] = {}
+        self._pending: dict[int, Answer[JobReply]] = {}
         self._lock = threading.Lock()
         self._job = threading.Lock()
         self._abort = threading.Lock()
@@ -75,33 +85,23 @@ class LoopLink:
     def status(self) -> Forwarded:
         return Forwarded(self._state())
 
-    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> Forwarded:
-        request = {
-            "op": "move",
-            "x_m": target.x_m,
-            "y_m": target.y_m,
-            "x": target.x_text,
-            "y": target.y_text,
-            "mode": mode,
-            "move_time_s": move_time,
-            "label": label,
-        }
-        return self._job_call(request)
+    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> JobReply:
+        return self._job_call(MoveCall(next(self._ids), target, mode, move_time, label))
 
-    def zero(self) -> Forwarded:
-        return self._job_call({"op": "zero"})
+    def zero(self) -> JobReply:
+        return self._job_call(ZeroCall(next(self._ids)))
 
-    def abort(self, reason: str) -> Forwarded:
+    def abort(self, reason: str) -> JobReply:
         """Forwarded while a move runs that is not yet aborting (or a job is being
         handed over); answered here otherwise, as the controller would."""
         del reason  # the loop process words it: the API's is the only abort it takes
         with self._abort:
             move = self._state().get("move")
             if move is not None and move["aborting"]:
-                return Forwarded({"aborting": True, "run_dir": move["run_dir"]})
+                return Aborting(move["run_dir"])
             if move is None and not self._job.locked():
                 raise RequestError(ApiErrorCode.IDLE, "no move is running; nothing to abort")
-            return self._call({"op": "abort"}, ABORT_TIMEOUT_S)
+            return self._call(AbortCall(next(self._ids)), ABORT_TIMEOUT_S)
 
     def _state(self) -> dict[str, Any]:
         status: dict[str, Any] = json.loads(self._snapshot.read())
@@ -110,61 +110,56 @@ class LoopLink:
             status["inputs"]["age_s"] += age
         return status
 
-    def _job_call(self, request: dict[str, Any]) -> Forwarded:
+    def _job_call(self, call: MoveCall | ZeroCall) -> JobReply:
         if not self._job.acquire(blocking=False):
             raise RequestError(
                 ApiErrorCode.BUSY, "another move or zero is being handed over; try again"
             )
         try:
             status = self._state()
+            move = status.get("move")
+            run_dir = None if move is None else move["run_dir"]
             # the controller would refuse the same: no message for the loop process
-            if status["stopping"]:
-                raise RequestError(ApiErrorCode.BUSY, "the service is stopping")
-            if status["state"] != "idle":
-                what = "the outputs are being zeroed"
-                if status.get("move") is not None:
-                    running = status["move"]["run_dir"] or "measuring the start pose"
-                    what = f"a move is running ({running})"
-                raise RequestError(ApiErrorCode.BUSY, f"{what}; wait for it to end, or abort it")
-            return self._call(request, ANSWER_TIMEOUT_S)
+            refusal = busy_refusal(status["stopping"], status["state"], run_dir)
+            if refusal is not None:
+                raise refusal
+            return self._call(call, ANSWER_TIMEOUT_S)
         finally:
             self._job.release()
 
-    def _call(self, request: dict[str, Any], timeout: float) -> Forwarded:
-        ident = next(self._ids)
-        answer: Answer[dict[str, Any]] = Answer()
+    def _call(self, call: ToLoop, timeout: float) -> JobReply:
+        answer: Answer[JobReply] = Answer()
         with self._lock:
             if self.gone.is_set():
                 raise RequestError(ApiErrorCode.FAILED, "the loop process is gone")
-            self._pending[ident] = answer
+            self._pending[call.id] = answer
         try:
-            channel.send(self._sock, {**request, "id": ident})
+            channel.send(self._sock, call)
             try:
-                return Forwarded(answer.result(timeout))
+                return answer.result(timeout)
             except TimeoutError:
                 raise RequestError(
                     ApiErrorCode.FAILED, f"no answer from the loop process in {timeout:g} s"
                 ) from None
         finally:
             with self._lock:
-                self._pending.pop(ident, None)
+                self._pending.pop(call.id, None)
 
     def _read(self) -> None:
-        while (received := channel.receive(self._sock)) is not None:
+        while (received := channel.receive(self._sock, messages.from_loop)) is not None:
             message, fds = received
-            if message.get("op") == "ready":
+            if isinstance(message, Ready):
                 self.listener = socket.socket(fileno=fds[0])
                 self.ready.set()
                 continue
             with self._lock:
-                answer = self._pending.get(message["id"])
+                answer = self._pending.get(message.id)
             if answer is None:  # its requester timed out
                 continue
-            if message["ok"]:
-                answer.settle(message["reply"])
+            if isinstance(message, Replied):
+                answer.settle(message.reply)
             else:
-                code = ApiErrorCode(message["error"])
-                answer.fail(RequestError(code, message["message"]))
+                answer.fail(message.error())
         with self._lock:
             self.gone.set()
             pending = list(self._pending.values())

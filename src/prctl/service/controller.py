@@ -48,8 +48,17 @@ from prctl.runner import MoveOptions, Progress, RunResult, Target, run_move
 from prctl.runner.progress import progress_fields
 from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts
 from prctl.service.jobs import Job, MoveJob, ZeroJob
+from prctl.service.messages import busy_refusal
 from prctl.service.protocol import RequestError
-from prctl.service.replies import Aborting, IdleInputs, MoveStatus, Started, Status, Zeroed
+from prctl.service.replies import (
+    Aborting,
+    IdleInputs,
+    MoveStatus,
+    Started,
+    State,
+    Status,
+    Zeroed,
+)
 from prctl.service.systemd import Notifier
 from prctl.service.watchdog import Pinger, WatchedBoard
 
@@ -153,7 +162,7 @@ class Controller:
                 progress=None if progress is None else progress_fields(progress),
             )
         return Status(
-            state="idle" if job is None else "moving" if move is not None else "zeroing",
+            state=_state(job),
             stopping=stopping,
             rig=self.rig.name,
             rig_source=self.rig.source,
@@ -192,14 +201,11 @@ class Controller:
 
     def _submit(self, job: Job) -> None:
         with self._wake:
-            if self._stopping:
-                raise RequestError(ApiErrorCode.BUSY, "the service is stopping")
             current = self._job
-            if current is not None:
-                what = "the outputs are being zeroed"
-                if isinstance(current, MoveJob):
-                    what = f"a move is running ({current.run_dir or 'measuring the start pose'})"
-                raise RequestError(ApiErrorCode.BUSY, f"{what}; wait for it to end, or abort it")
+            run_dir = current.run_dir if isinstance(current, MoveJob) else None
+            refusal = busy_refusal(self._stopping, _state(current), run_dir)
+            if refusal is not None:
+                raise refusal
             self._job = job
             self._wake.notify_all()
         self._publish()
@@ -344,3 +350,9 @@ class Controller:
             self._board.zero()
         except BoardError as exc:
             log.error("zeroing the outputs failed: %s", exc)
+
+
+def _state(job: Job | None) -> State:
+    if job is None:
+        return "idle"
+    return "moving" if isinstance(job, MoveJob) else "zeroing"

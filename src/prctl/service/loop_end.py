@@ -12,15 +12,13 @@ from __future__ import annotations
 import contextlib
 import socket
 import threading
-from typing import Any
 
-from prctl.errors import ApiErrorCode
-from prctl.runner import Target
-from prctl.service import channel
+from prctl.service import channel, messages
 from prctl.service.answer import Answer
 from prctl.service.controller import Controller
+from prctl.service.messages import AbortCall, FromLoop, MoveCall, Ready, Refused, Replied, ToLoop
 from prctl.service.protocol import RequestError
-from prctl.service.replies import Reply
+from prctl.service.replies import Started, Zeroed
 
 ABORT_REASON = "abort requested over the API"
 
@@ -47,7 +45,7 @@ class LoopEnd:
 
     def ready(self, listener: socket.socket) -> None:
         """The board is open: the API process may serve `listener` (a copy is sent)."""
-        channel.send(self._sock, {"op": "ready"}, [listener.fileno()])
+        channel.send(self._sock, Ready(), [listener.fileno()])
 
     def close(self) -> None:
         """Hang up: the API process sees the channel end and exits."""
@@ -57,44 +55,34 @@ class LoopEnd:
         self._sock.close()
 
     def _run(self) -> None:
-        while (received := channel.receive(self._sock)) is not None:
+        while (received := channel.receive(self._sock, messages.to_loop)) is not None:
             self._handle(received[0])
 
-    def _handle(self, message: dict[str, Any]) -> None:
-        ident = message["id"]
+    def _handle(self, call: ToLoop) -> None:
         controller = self._controller
+        answer: Answer[Started] | Answer[Zeroed]
         try:
-            op = message["op"]
-            if op == "abort":
-                self._reply(ident, controller.abort(ABORT_REASON))
+            if isinstance(call, AbortCall):
+                self._send(Replied(call.id, controller.abort(ABORT_REASON)))
                 return
-            answer: Answer[Any]
-            if op == "move":
-                target = Target(message["x_m"], message["y_m"], message["x"], message["y"])
-                job = controller.begin_move(
-                    target, message["mode"], message["move_time_s"], message["label"]
-                )
-                answer = job.answer
-            elif op == "zero":
-                answer = controller.begin_zero().answer
+            if isinstance(call, MoveCall):
+                answer = controller.begin_move(
+                    call.target, call.mode, call.move_time_s, call.label
+                ).answer
             else:
-                raise RequestError(ApiErrorCode.FAILED, f"the loop process has no {op!r}")
+                answer = controller.begin_zero().answer
         except RequestError as exc:
-            self._refuse(ident, exc)
+            self._send(Refused.of(call.id, exc))
             return
-        answer.when_done(lambda settled: self._answered(ident, settled))
+        answer.when_done(lambda settled: self._answered(call.id, settled))
 
-    def _answered(self, ident: int, answer: Answer[Any]) -> None:
+    def _answered(self, ident: int, answer: Answer[Started] | Answer[Zeroed]) -> None:
         try:
-            reply: Reply = answer.result(0)
+            reply = answer.result(0)
         except RequestError as exc:
-            self._refuse(ident, exc)
+            self._send(Refused.of(ident, exc))
             return
-        self._reply(ident, reply)
+        self._send(Replied(ident, reply))
 
-    def _reply(self, ident: int, reply: Reply) -> None:
-        channel.send(self._sock, {"id": ident, "ok": True, "reply": reply.to_json()})
-
-    def _refuse(self, ident: int, exc: RequestError) -> None:
-        message = {"id": ident, "ok": False, "error": exc.code, "message": exc.message}
+    def _send(self, message: FromLoop) -> None:
         channel.send(self._sock, message)

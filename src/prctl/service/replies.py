@@ -14,6 +14,9 @@ from typing import Any, Literal, Protocol
 from prctl.records.schema import Mode
 from prctl.runner import Target
 
+#: what the service does, as `status` says it
+State = Literal["idle", "moving", "zeroing"]
+
 
 class Reply(Protocol):
     def to_json(self) -> dict[str, Any]: ...
@@ -103,7 +106,7 @@ class MoveStatus:
 class Status:
     """The `status` reply: what the service does, and the rig's state."""
 
-    state: Literal["idle", "moving", "zeroing"]
+    state: State
     stopping: bool
     rig: str
     #: the rig's config file, so a client given only the socket reads the same default move
