@@ -7,9 +7,8 @@ The rooms: `daemon` (start to stop, in two processes), then from the socket inwa
 to the loop process), `channel` (the socket pair between them), `messages` (what crosses
 it), `snapshot` (the status the loop publishes in shared memory), `loop_end` (the
 channel's end in the loop process), `controller` (the control thread that owns the
-board), `jobs` (a move or a zero, and how each is answered), `answer` (the settle-once
-future an API thread waits on), `replies` (the typed answers and their JSON), `watchdog`
-(systemd's watchdog fed from the loop), `records` (the run records `status` and `runs`
-show). Clients: `client`, `follow`. The API's error codes live with the exit codes, in
-`prctl.errors`.
+board), `jobs` (a move or a zero, and how each is answered), `replies` (the typed
+answers and their JSON), `watchdog` (systemd's watchdog fed from the loop), `records`
+(the run records `status` and `runs` show). Clients: `client`, `follow`. The API's
+error codes live with the exit codes, in `prctl.errors`.
 """

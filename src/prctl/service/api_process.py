@@ -26,6 +26,7 @@ import socket
 import threading
 import time
 from collections.abc import Iterable
+from concurrent.futures import Future
 from typing import Any
 
 from prctl.config import RigConfig
@@ -33,7 +34,6 @@ from prctl.errors import ApiErrorCode
 from prctl.records.schema import Mode
 from prctl.runner import Target
 from prctl.service import channel, messages
-from prctl.service.answer import Answer
 from prctl.service.controller import MoveSettings
 from prctl.service.handlers import Handlers
 from prctl.service.jobs import ANSWER_TIMEOUT_S
@@ -71,7 +71,7 @@ class LoopLink:
         self._sock = sock
         self._snapshot = snapshot
         self._ids = itertools.count(1)
-        self._pending: dict[int, Answer[JobReply]] = {}
+        self._pending: dict[int, Future[JobReply]] = {}
         self._lock = threading.Lock()
         self._job = threading.Lock()
         self._abort = threading.Lock()
@@ -128,7 +128,7 @@ class LoopLink:
             self._job.release()
 
     def _call(self, call: ToLoop, timeout: float) -> JobReply:
-        answer: Answer[JobReply] = Answer()
+        answer: Future[JobReply] = Future()
         with self._lock:
             if self.gone.is_set():
                 raise RequestError(ApiErrorCode.FAILED, "the loop process is gone")
@@ -157,14 +157,14 @@ class LoopLink:
             if answer is None:  # its requester timed out
                 continue
             if isinstance(message, Replied):
-                answer.settle(message.reply)
+                answer.set_result(message.reply)
             else:
-                answer.fail(message.error())
+                answer.set_exception(message.error())
         with self._lock:
             self.gone.set()
             pending = list(self._pending.values())
         for answer in pending:
-            answer.fail(RequestError(ApiErrorCode.FAILED, "the loop process is gone"))
+            answer.set_exception(RequestError(ApiErrorCode.FAILED, "the loop process is gone"))
 
 
 def run_api(

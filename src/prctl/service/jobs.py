@@ -1,6 +1,7 @@
 """The two kinds of work the control thread does, and how each is answered.
 
-A job is handed over by an API thread, which then waits on its `Answer`. A move is
+A job is handed over by the loop process's channel thread, which is told its answer,
+a `concurrent.futures.Future` settled once (a second settling raises). A move is
 answered as soon as its first tick ran (its run directory exists), on the loop's
 thread. Any other outcome, a refusal or a zero job's result, is held until the control
 thread has let go of the job (`close`), so that a client told of it may send its next
@@ -9,13 +10,13 @@ request at once without being refused as busy.
 
 from __future__ import annotations
 
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 from typing import Generic, TypeVar
 
 from prctl.errors import ApiErrorCode
 from prctl.records.schema import Mode
 from prctl.runner import AbortRequest, Progress, Target
-from prctl.service.answer import Answer
 from prctl.service.protocol import RequestError
 from prctl.service.replies import Started, Zeroed
 
@@ -27,7 +28,7 @@ R = TypeVar("R")
 
 @dataclass(eq=False, kw_only=True)
 class _Job(Generic[R]):
-    answer: Answer[R] = field(default_factory=Answer)
+    answer: Future[R] = field(default_factory=Future)
     #: the outcome `close` delivers, unless the job was answered before
     _held: R | RequestError | None = field(default=None, init=False)
 
@@ -48,9 +49,9 @@ class _Job(Generic[R]):
         if held is None:
             held = RequestError(ApiErrorCode.FAILED, "the job ended without an answer")
         if isinstance(held, RequestError):
-            self.answer.fail(held)
+            self.answer.set_exception(held)
         else:
-            self.answer.settle(held)
+            self.answer.set_result(held)
 
     def wait(self) -> R:
         try:
@@ -79,7 +80,7 @@ class MoveJob(_Job[Started]):
     def started(self, run_dir: str) -> None:
         """The first tick ran: answer now, the move goes on."""
         self.run_dir = run_dir
-        self.answer.settle(Started(run_dir))
+        self.answer.set_result(Started(run_dir))
 
 
 @dataclass(eq=False)

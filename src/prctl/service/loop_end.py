@@ -12,9 +12,9 @@ from __future__ import annotations
 import contextlib
 import socket
 import threading
+from concurrent.futures import Future
 
 from prctl.service import channel, messages
-from prctl.service.answer import Answer
 from prctl.service.controller import Controller
 from prctl.service.messages import AbortCall, FromLoop, MoveCall, Ready, Refused, Replied, ToLoop
 from prctl.service.protocol import RequestError
@@ -60,7 +60,7 @@ class LoopEnd:
 
     def _handle(self, call: ToLoop) -> None:
         controller = self._controller
-        answer: Answer[Started] | Answer[Zeroed]
+        answer: Future[Started] | Future[Zeroed]
         try:
             if isinstance(call, AbortCall):
                 self._send(Replied(call.id, controller.abort(ABORT_REASON)))
@@ -74,9 +74,10 @@ class LoopEnd:
         except RequestError as exc:
             self._send(Refused.of(call.id, exc))
             return
-        answer.when_done(lambda settled: self._answered(call.id, settled))
+        # at once if answered already, else on the thread that answers it
+        answer.add_done_callback(lambda settled: self._answered(call.id, settled))
 
-    def _answered(self, ident: int, answer: Answer[Started] | Answer[Zeroed]) -> None:
+    def _answered(self, ident: int, answer: Future[Started] | Future[Zeroed]) -> None:
         try:
             reply = answer.result(0)
         except RequestError as exc:
