@@ -20,7 +20,7 @@ import pytest
 
 from prctl.config import load_rig
 from prctl.runner import Target
-from prctl.service import channel, messages
+from prctl.service import api_process, channel, messages
 from prctl.service.api_process import PUBLISHED_AT, LoopLink
 from prctl.service.controller import MoveSettings
 from prctl.service.messages import AbortCall, JobReply, MoveCall, Replied, ToLoop
@@ -122,6 +122,22 @@ def test_while_a_move_is_handed_over_others_are_busy_here(
     with pytest.raises(RequestError, match=r"a move is running \(runs/r1\)"):
         link.move(Target(0.0, 0.0), "feedforward", None, "b")
     assert [type(m) for m in fake.received] == [MoveCall]
+
+
+def test_a_job_the_loop_does_not_answer_in_time_fails_here(
+    loop: tuple[FakeLoop, LoopLink], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    fake, link = loop
+    fake.publish(status())
+    monkeypatch.setattr(api_process, "ANSWER_TIMEOUT_S", 0.05)
+    with pytest.raises(RequestError) as info:
+        link.zero()  # the fake loop holds it until released
+    assert (info.value.code, info.value.message) == (
+        "failed",
+        "no answer from the loop process in 0.05 s",
+    )
+    fake.release.set()  # its late answer is dropped: the next job is served
+    assert link.move(Target(0.0, 0.0), "feedforward", None, "b") == Started(MOVE["run_dir"])
 
 
 def test_status_comes_from_the_snapshot_with_the_inputs_aged(

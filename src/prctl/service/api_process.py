@@ -36,7 +36,6 @@ from prctl.runner import Target
 from prctl.service import channel, messages
 from prctl.service.controller import MoveSettings
 from prctl.service.handlers import Handlers
-from prctl.service.jobs import ANSWER_TIMEOUT_S
 from prctl.service.messages import (
     AbortCall,
     JobReply,
@@ -56,6 +55,9 @@ log = logging.getLogger("prctl.service")
 
 #: the key of the publication time (time.monotonic(), the same clock in both processes)
 PUBLISHED_AT = "published_at"
+#: how long a move or a zero waits for the loop process's answer (a move's comes once
+#: its first tick ran, after the start pose is measured and the table planned)
+ANSWER_TIMEOUT_S = 120.0
 #: how long an abort waits for the loop process's answer
 ABORT_TIMEOUT_S = 5.0
 

@@ -6,9 +6,9 @@ or zeroing the outputs) and feeds systemd's watchdog while idle and during a mov
 `status` then shows where the rig is, and the D/A loop-back channels prove the
 outputs are at 0 V (a board that stops answering shows there too).
 
-Its callers (in `prctl serve`, the loop process's channel thread: `prctl.service.loop_end`)
-never touch the board nor wait on the control thread while it runs a tick: they set the
-move's abort flag or hand over a job and are told its answer (`prctl.service.jobs`). At
+Its caller, the loop process's channel thread (`prctl.service.loop_end`), never touches
+the board nor waits on the control thread while it runs a tick: it sets the move's abort
+flag or hands over a job and is told its answer (`prctl.service.jobs`). At
 each change of state and with each progress snapshot of a move the controller hands its
 `Status` to `on_status`, which the service publishes for the API process
 (`prctl.service.snapshot`).
@@ -54,7 +54,6 @@ from prctl.service.replies import (
     Aborting,
     IdleInputs,
     MoveStatus,
-    Started,
     State,
     Status,
     Zeroed,
@@ -104,7 +103,7 @@ class Controller:
         self._helpers: tuple[int, ...] = ()
         self._thread = threading.Thread(target=self._run, name="prctl-control", daemon=True)
 
-    # -- the API's side: quick, never blocks the control thread -----------------------
+    # -- the channel thread's side: quick, never blocks the control thread -------------
 
     def start(self, helpers: tuple[int, ...] = ()) -> None:
         """Start the control thread. `helpers`: native ids of the other threads of the
@@ -117,13 +116,6 @@ class Controller:
     @property
     def alive(self) -> bool:
         return self._thread.is_alive()
-
-    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> Started:
-        """Start a move; returns once its first tick ran, or raises the refusal."""
-        return self.begin_move(target, mode, move_time, label).wait()
-
-    def zero(self) -> Zeroed:
-        return self.begin_zero().wait()
 
     def begin_move(
         self, target: Target, mode: Mode, move_time: float | None, label: str

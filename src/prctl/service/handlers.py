@@ -1,7 +1,6 @@
-"""Requests to replies: the values checked here, the work left to the backend.
-
-The backend is the controller itself (in one process, as the tests drive it) or, in
-`prctl serve`, the API process's link to the loop process (`api_process.LoopLink`).
+"""Requests to replies, in the API process: the values checked here, the work left to
+the backend, the API process's link to the loop process (`api_process.LoopLink`, which
+imports this module: `Backend` is what the handlers ask of it).
 """
 
 from __future__ import annotations
@@ -32,7 +31,7 @@ from prctl.units import cli_quantity, shown_length, typed_length_unit
 
 
 class Backend(Protocol):
-    """What the handlers ask of the board's owner."""
+    """What the handlers ask of the board's owner, across the channel."""
 
     @property
     def rig(self) -> RigConfig: ...

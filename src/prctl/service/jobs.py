@@ -20,9 +20,6 @@ from prctl.runner import AbortRequest, Progress, Target
 from prctl.service.protocol import RequestError
 from prctl.service.replies import Started, Zeroed
 
-#: how long an API thread waits for the control thread's answer to a job
-ANSWER_TIMEOUT_S = 120.0
-
 R = TypeVar("R")
 
 
@@ -52,15 +49,6 @@ class _Job(Generic[R]):
             self.answer.set_exception(held)
         else:
             self.answer.set_result(held)
-
-    def wait(self) -> R:
-        try:
-            return self.answer.result(ANSWER_TIMEOUT_S)
-        except TimeoutError:
-            raise RequestError(
-                ApiErrorCode.FAILED,
-                f"no answer from the control thread in {ANSWER_TIMEOUT_S:g} s",
-            ) from None
 
 
 @dataclass(eq=False)
