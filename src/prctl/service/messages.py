@@ -4,7 +4,7 @@ The API process sends calls (`MoveCall`, `ZeroCall`, `AbortCall`), each with an 
 the loop process answers each id once (`Replied` with the job's typed reply, or
 `Refused`), and says `Ready` once the board is open, the listening socket travelling
 with it. Each message is encoded and decoded by its own class here and nowhere else
-(`fields`, `from_fields`), so a new field (a move's pacing) is one edit in one place;
+(`fields`, `from_fields`), so a new field (a move's pacing) is added in that class alone;
 `prctl.service.channel` moves the bytes and refuses anything but these types. The wire
 is JSON, as cheap for the loop process to read as the dicts it replaced, and private to
 the two processes of one `prctl serve`: clients see only `prctl.service.protocol`.
