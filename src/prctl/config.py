@@ -26,7 +26,8 @@ from pydantic import (
 from prctl.config_bounds import BOUNDS, MAX_BOARD_URL, MAX_DESCRIPTION, NAME_PATTERN, NAME_RULE
 from prctl.config_files import read_toml, resolve_plant, resolve_rig
 from prctl.errors import ConfigError
-from prctl.units import shown, to_si
+from prctl.text import shown
+from prctl.units import to_si
 
 KT_KB_TOLERANCE = 0.05
 

@@ -11,7 +11,7 @@ import re
 from dataclasses import dataclass
 from typing import Final
 
-from prctl.units import shown
+from prctl.text import shown
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from prctl.errors import ConfigError
-from prctl.units import shown
+from prctl.text import shown
 
 ETC_DIR = Path("/etc/prctl")
 #: tables and arrays nested deeper than this are refused (the shipped configs use 3)

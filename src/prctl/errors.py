@@ -22,14 +22,6 @@ EXIT_INTERRUPTED = 130
 # --- end of exit codes ----------------------------------------------------------------
 
 
-def printable(text: str) -> str:
-    """`text` safe to print as (part of) one line: control characters (an ESC that would
-    recolour the terminal, a newline that would forge a second line) shown escaped."""
-    if text.isprintable():
-        return text
-    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
-
-
 class PrctlError(Exception):
     """Root of every error prctl raises on purpose."""
 

@@ -28,6 +28,7 @@ import re
 from typing import TYPE_CHECKING
 
 from prctl.errors import ConfigError
+from prctl.text import shown
 
 if TYPE_CHECKING:
     import pint
@@ -38,8 +39,6 @@ MAX_LENGTH = 64
 MAX_POWER = 4
 #: deepest parentheses in a unit expression (`ozf*in/(rad/s)` needs one level)
 MAX_DEPTH = 3
-#: characters of a refused text quoted in its error line
-_QUOTED = 40
 
 _NUMBER = re.compile(r" *([+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?) *")
 # a unit name is a word that starts with a letter (so `µm` and `Ω` too), never a digit;
@@ -48,16 +47,6 @@ _TOKEN = re.compile(r" *(?:(?P<name>[^\W\d_]\w*)|(?P<op>\*\*|[*/^()])|(?P<int>[+
 
 #: a unit expression reduced to its names and their total powers, in order of appearance
 Factors = tuple[tuple[str, int], ...]
-
-
-def shown(value: object) -> str:
-    """`value` quoted for an error line, cut short so a 64 KiB input stays one short line."""
-    if isinstance(value, list | dict | tuple):
-        return f"a {type(value).__name__}"
-    text = repr(value[: _QUOTED + 1]) if isinstance(value, str) else repr(value)
-    if len(text) > _QUOTED:
-        return f"{text[:_QUOTED]}... ({len(str(value))} characters)"
-    return text
 
 
 class GrammarError(ValueError):

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Protocol, cast
 from urllib.parse import parse_qsl, urlsplit
 
 from prctl.errors import BoardUrlError
-from prctl.units import shown
+from prctl.text import shown
 
 if TYPE_CHECKING:
     from prctl.boards.base import Board

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from prctl.boards.registry import BoardUrl
 from prctl.errors import BoardUrlError, ConfigError
-from prctl.units import cli_quantity, shown
+from prctl.text import shown
+from prctl.units import cli_quantity
 
 
 def option_error(url: BoardUrl, message: str, form: str) -> BoardUrlError:

@@ -127,8 +127,8 @@ def main() -> None:
         EXIT_BAD_INPUT,
         EXIT_INTERRUPTED,
         PrctlError,
-        printable,
     )
+    from prctl.text import printable
 
     guard_standard_streams()
     warnings.showwarning = _one_line_warning

@@ -265,7 +265,7 @@ def _check_path_text(text: str, option: str) -> Path:
     """Refuse a path no file system would take, before anything runs or is written; the
     text is checked, not a `Path`, which reads "" as the current directory."""
     from prctl.errors import ConfigError
-    from prctl.units import shown
+    from prctl.text import shown
 
     if text == "" or not text.isprintable():
         what = "empty" if text == "" else "holds a control character (a newline?)"

@@ -33,7 +33,8 @@ def plot(
 def check_length_unit(unit: str) -> None:
     """Refuse a unit that is not a length, before the record is read or anything drawn."""
     from prctl.errors import ConfigError
-    from prctl.units import shown, to_si
+    from prctl.text import shown
+    from prctl.units import to_si
 
     try:
         to_si(f"1 {unit}", "m")

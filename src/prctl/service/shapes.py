@@ -18,8 +18,8 @@ from prctl.errors import (
     DuplicateKeyError,
     MalformedReplyError,
     ServiceRefusedError,
-    printable,
 )
+from prctl.text import printable
 
 #: a reply line longer than this is not read on (the longest, `runs` of 1000, is ~0.5 MB)
 MAX_REPLY = 4 * 1024 * 1024

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.registry import BoardUrl
 from prctl.errors import BoardOpenError, BoardUrlError
-from prctl.units import shown
+from prctl.text import shown
 
 #: What libuldaq reports as the serial of a device it may not open (no udev rule).
 NO_PERMISSION_SERIAL = "NO PERMISSION"

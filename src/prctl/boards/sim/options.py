@@ -10,7 +10,7 @@ from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig, with_plant
 from prctl.errors import BoardUrlError, ConfigError
 from prctl.plan.planner import Pose
-from prctl.units import shown
+from prctl.text import shown
 
 FaultKind = Literal["ai-error", "ao-error", "stuck-pot", "runaway", "stall"]
 FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
