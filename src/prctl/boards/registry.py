@@ -28,7 +28,7 @@ from urllib.parse import parse_qsl, urlsplit
 
 from prctl.boards.backend import Capabilities
 from prctl.errors import BoardUrlError
-from prctl.units import shown
+from prctl.text import shown
 
 if TYPE_CHECKING:
     from prctl.boards.backend import Backend, FoundBoard

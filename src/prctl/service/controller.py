@@ -6,9 +6,9 @@ or zeroing the outputs) and feeds systemd's watchdog while idle and during a mov
 `status` then shows where the rig is, and the D/A loop-back channels prove the
 outputs are at 0 V (a board that stops answering shows there too).
 
-Its callers (in `prctl serve`, the loop process's channel thread: `prctl.service.loop_end`)
-never touch the board nor wait on the control thread while it runs a tick: they set the
-move's abort flag or hand over a job and are told its answer (`prctl.service.jobs`). At
+Its caller, the loop process's channel thread (`prctl.service.loop_end`), never touches
+the board nor waits on the control thread while it runs a tick: it sets the move's abort
+flag or hands over a job and is told its answer (`prctl.service.jobs`). At
 each change of state and with each progress snapshot of a move the controller hands its
 `Status` to `on_status`, which the service publishes for the API process
 (`prctl.service.snapshot`).
@@ -48,8 +48,16 @@ from prctl.runner import MoveOptions, Progress, RunResult, Target, run_move
 from prctl.runner.progress import progress_fields
 from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts
 from prctl.service.jobs import Job, MoveJob, ZeroJob
+from prctl.service.messages import busy_refusal
 from prctl.service.protocol import RequestError
-from prctl.service.replies import Aborting, IdleInputs, MoveStatus, Started, Status, Zeroed
+from prctl.service.replies import (
+    Aborting,
+    IdleInputs,
+    MoveStatus,
+    State,
+    Status,
+    Zeroed,
+)
 from prctl.service.systemd import Notifier
 from prctl.service.watchdog import Pinger, WatchedBoard
 
@@ -95,7 +103,7 @@ class Controller:
         self._helpers: tuple[int, ...] = ()
         self._thread = threading.Thread(target=self._run, name="prctl-control", daemon=True)
 
-    # -- the API's side: quick, never blocks the control thread -----------------------
+    # -- the channel thread's side: quick, never blocks the control thread -------------
 
     def start(self, helpers: tuple[int, ...] = ()) -> None:
         """Start the control thread. `helpers`: native ids of the other threads of the
@@ -108,13 +116,6 @@ class Controller:
     @property
     def alive(self) -> bool:
         return self._thread.is_alive()
-
-    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> Started:
-        """Start a move; returns once its first tick ran, or raises the refusal."""
-        return self.begin_move(target, mode, move_time, label).wait()
-
-    def zero(self) -> Zeroed:
-        return self.begin_zero().wait()
 
     def begin_move(
         self, target: Target, mode: Mode, move_time: float | None, label: str
@@ -153,7 +154,7 @@ class Controller:
                 progress=None if progress is None else progress_fields(progress),
             )
         return Status(
-            state="idle" if job is None else "moving" if move is not None else "zeroing",
+            state=_state(job),
             stopping=stopping,
             rig=self.rig.name,
             rig_source=self.rig.source,
@@ -192,14 +193,11 @@ class Controller:
 
     def _submit(self, job: Job) -> None:
         with self._wake:
-            if self._stopping:
-                raise RequestError(ApiErrorCode.BUSY, "the service is stopping")
             current = self._job
-            if current is not None:
-                what = "the outputs are being zeroed"
-                if isinstance(current, MoveJob):
-                    what = f"a move is running ({current.run_dir or 'measuring the start pose'})"
-                raise RequestError(ApiErrorCode.BUSY, f"{what}; wait for it to end, or abort it")
+            run_dir = current.run_dir if isinstance(current, MoveJob) else None
+            refusal = busy_refusal(self._stopping, _state(current), run_dir)
+            if refusal is not None:
+                raise refusal
             self._job = job
             self._wake.notify_all()
         self._publish()
@@ -344,3 +342,9 @@ class Controller:
             self._board.zero()
         except BoardError as exc:
             log.error("zeroing the outputs failed: %s", exc)
+
+
+def _state(job: Job | None) -> State:
+    if job is None:
+        return "idle"
+    return "moving" if isinstance(job, MoveJob) else "zeroing"

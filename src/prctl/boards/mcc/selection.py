@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 from prctl.boards.hints import UDEV_HINT
 from prctl.boards.registry import BoardUrl
 from prctl.errors import BoardOpenError, BoardUrlError
-from prctl.units import shown
+from prctl.text import shown
 
 if TYPE_CHECKING:
     from prctl.config import RigConfig

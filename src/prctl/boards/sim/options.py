@@ -10,7 +10,7 @@ from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig, with_plant
 from prctl.errors import BoardUrlError, ConfigError
 from prctl.plan.planner import Pose, travel_problem
-from prctl.units import shown
+from prctl.text import shown
 
 FORM = (
     "sim://[?seed=INT][&noise=VOLTS][&plant=NAME|PATH.toml][&theta=ANGLE][&xoa=LENGTH]"
