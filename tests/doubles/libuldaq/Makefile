@@ -10,13 +10,14 @@ PYTHON ?= $(firstword $(wildcard $(HERE)../../../.venv/bin/python) python3)
 CC = cc
 CFLAGS = -std=c99 -O2 -fPIC -Wall -Wextra -Werror -pthread
 LDFLAGS = -shared -Wl,-soname,libuldaq.so.1
-LDLIBS = -ldl
+LDLIBS = -ldl -lm
 
 all: libuldaq.so libuldaq.so.1
 
 # One compiler run over all the files: the library is small, and no objects
 # are left behind to go stale.
-SRCS = fake_uldaq.c config.c tables.c device.c analog_in.c analog_out.c stubs.c
+SRCS = fake_uldaq.c config.c tables.c device.c analog_in.c analog_out.c scan.c scan_ao.c \
+	scan_ai.c plant.c stubs.c
 
 libuldaq.so: $(SRCS) fake_uldaq.h Makefile
 	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(SRCS) $(LDLIBS)

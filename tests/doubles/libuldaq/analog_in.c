@@ -1,7 +1,7 @@
 /*
  * analog_in.c - the AI subsystem: its capabilities and ulAIn, answering the
- * scripted volts (FAKE_ULDAQ_AI, FAKE_ULDAQ_AI_FILE) after the real library's
- * argument checks.
+ * scripted volts (FAKE_ULDAQ_AI, FAKE_ULDAQ_AI_FILE), or the plant's
+ * (FAKE_ULDAQ_PLANT), after the real library's argument checks.
  */
 #include <stdio.h>
 
@@ -38,10 +38,16 @@ int ulAIGetInfo(DaqDeviceHandle h, unsigned int item, unsigned int index, long l
 			else
 				rc = ERR_BAD_ARG;
 			break;
-		case AI_SCAN_OPTIONS: case AI_HAS_PACER: case AI_TRIG_TYPES:
-		case AI_MAX_QUEUE_LENGTH_BY_MODE: case AI_QUEUE_TYPES: case AI_QUEUE_LIMITS:
-		case AI_FIFO_SIZE: case AI_IEPE_SUPPORTED:
-			*value = 0; /* no scans, triggers, queues or IEPE */
+		/* AiUsb1608g: the options it accepts (not BURSTIO), an 8 KiB FIFO */
+		case AI_SCAN_OPTIONS:
+			*value = ai_pacer ? SO_SINGLEIO | SO_BLOCKIO | SO_CONTINUOUS | SO_EXTCLOCK |
+					    SO_EXTTRIGGER | SO_RETRIGGER | SO_BURSTMODE : 0;
+			break;
+		case AI_HAS_PACER: *value = ai_pacer; break;
+		case AI_FIFO_SIZE: *value = ai_pacer ? 8 * 1024 : 0; break;
+		case AI_TRIG_TYPES: case AI_MAX_QUEUE_LENGTH_BY_MODE: case AI_QUEUE_TYPES:
+		case AI_QUEUE_LIMITS: case AI_IEPE_SUPPORTED:
+			*value = 0; /* no triggers, queues or IEPE */
 			break;
 		default: rc = ERR_BAD_INFO_ITEM;
 		}
@@ -67,22 +73,31 @@ static int check_ai(const struct handle *hd, int ch, int mode, int range, unsign
 		return ERR_BAD_RANGE;
 	if (flags & ~(unsigned int)(NOSCALEDATA | NOCALIBRATEDATA))
 		return ERR_BAD_FLAG;
+	if (hd->dev && hd->dev->ai_scan.running)
+		return ERR_ALREADY_ACTIVE;
 	return hd->connected ? 0 : ERR_NO_CONNECTION_ESTABLISHED;
 }
 
 /* The scripted value for this read of channel ch: its FAKE_ULDAQ_AI_FILE row
  * (the last row holds once the file is used up), else FAKE_ULDAQ_AI, else 0 V.
- * A real converter saturates, so the value is limited to the range. */
-static double read_ai(struct device *dev, int ch, int range, unsigned int flags)
+ * Every sample counts as a read, single-point or scanned. */
+double scripted_ai(struct device *dev, int ch)
 {
-	const struct range *r = find_range(range);
 	unsigned long n = dev->ai_reads[ch]++;
 	const struct row *row = NULL;
-	double v, counts;
 
 	if (num_rows)
 		row = &ai_rows[n < (unsigned long)num_rows ? n : (unsigned long)num_rows - 1];
-	v = row && row->set[ch] ? row->v[ch] : ai_default.v[ch];
+	return row && row->set[ch] ? row->v[ch] : ai_default.v[ch];
+}
+
+/* What the A/D reports for `volts` at its input.  A real converter saturates,
+ * so the value is limited to the range; NOSCALEDATA gives the 16-bit code. */
+double ai_sample(int range, unsigned int flags, double v)
+{
+	const struct range *r = find_range(range);
+	double counts;
+
 	if (v < r->min)
 		v = r->min;
 	if (v > r->max)
@@ -93,7 +108,7 @@ static double read_ai(struct device *dev, int ch, int range, unsigned int flags)
 	return counts >= MAX_CODE ? MAX_CODE : counts > 0 ? (double)(long)counts : 0;
 }
 
-static const char *mode_name(int mode, char buf[16])
+const char *mode_name(int mode, char buf[16])
 {
 	switch (mode) {
 	case AI_DIFFERENTIAL: return "DIFFERENTIAL";
@@ -114,7 +129,10 @@ int ulAIn(DaqDeviceHandle h, int channel, int inputMode, int range, unsigned int
 	if (!rc)
 		rc = check_ai(hd, channel, inputMode, range, flags, data);
 	if (!rc) {
-		*data = read_ai(hd->dev, channel, range, flags);
+		struct device *dev = hd->dev;
+		double v = plant_on ? plant_ai(dev->serial, now_s(), channel) : scripted_ai(dev, channel);
+
+		*data = ai_sample(range, flags, v);
 		snprintf(value, sizeof value, " %.6f", *data);
 	}
 	log_line("ulAIn %s %d %s %s %u -> %d%s", serial_of(hd), channel,

@@ -1,6 +1,7 @@
 /*
  * analog_out.c - the AO subsystem: its capabilities, ulAOut and ulAOutArray,
- * validated like the real library and recorded in the log.
+ * validated like the real library, recorded in the log and held on the
+ * device's D/A (which the plant, if any, is told about).
  */
 #include <stdio.h>
 
@@ -28,9 +29,14 @@ int ulAOGetInfo(DaqDeviceHandle h, unsigned int item, unsigned int index, long l
 			else
 				rc = ERR_BAD_ARG;
 			break;
-		case AO_SCAN_OPTIONS: case AO_HAS_PACER: case AO_TRIG_TYPES: case AO_FIFO_SIZE:
-			*value = 0; /* no scans or triggers */
+		/* AoUsb1208hs, which AoUsb1608g extends: these options, a 4 KiB FIFO */
+		case AO_SCAN_OPTIONS:
+			*value = ao_pacer ? SO_SINGLEIO | SO_BLOCKIO | SO_CONTINUOUS | SO_EXTCLOCK |
+					    SO_EXTTRIGGER | SO_RETRIGGER : 0;
 			break;
+		case AO_HAS_PACER: *value = ao_pacer; break;
+		case AO_FIFO_SIZE: *value = ao_pacer ? AO_FIFO_BYTES : 0; break;
+		case AO_TRIG_TYPES: *value = 0; break; /* no triggers */
 		default: rc = ERR_BAD_INFO_ITEM;
 		}
 	}
@@ -38,6 +44,30 @@ int ulAOGetInfo(DaqDeviceHandle h, unsigned int item, unsigned int index, long l
 }
 
 /* ---- Writing ---- */
+
+/* The volts the D/A puts out for v, as AoDevice::calibrateData and the scans'
+ * processScanData16 convert it (ideal calibration): the nearest of the 2^16
+ * codes, clamped to the range.  NaN gives code 0: what x86 makes of it. */
+double dac_volts(int range, unsigned int flags, double v)
+{
+	const struct range *r = find_range(range);
+	double span = r->max - r->min, raw, code;
+
+	raw = (flags & NOSCALEDATA ? v : (v - r->min) / span * (MAX_CODE + 1.0)) + 0.5;
+	code = raw >= MAX_CODE ? MAX_CODE : raw > 0 ? (double)(long long)raw : 0;
+	return r->min + code * span / (MAX_CODE + 1.0);
+}
+
+/* n D/A channels from lo now put out volts (already converted), from time t. */
+void set_dac(struct device *dev, int lo, int n, const double *volts, double t)
+{
+	int i;
+
+	for (i = 0; i < n; i++)
+		dev->dac[lo + i] = volts[i];
+	if (plant_on)
+		plant_ao(dev->serial, t, ao_chans, dev->dac);
+}
 
 /* As AoDevice::check_AOut_Args: a value outside the range is refused, never
  * clamped, so a controller bug surfaces as ERR_BAD_DA_VAL.  With NOSCALEDATA
@@ -66,8 +96,15 @@ int ulAOut(DaqDeviceHandle h, int channel, int range, unsigned int flags, double
 		rc = ERR_BAD_RANGE;
 	if (!rc && !ao_value_ok(range, flags, data))
 		rc = ERR_BAD_DA_VAL;
+	if (!rc && hd->dev && hd->dev->ao_scan.running)
+		rc = ERR_ALREADY_ACTIVE;
 	if (!rc && !hd->connected)
 		rc = ERR_NO_CONNECTION_ESTABLISHED;
+	if (!rc) {
+		double v = dac_volts(range, flags, data);
+
+		set_dac(hd->dev, channel, 1, &v, now_s());
+	}
 	log_line("ulAOut %s %d %s %u %.6f -> %d", serial_of(hd), channel, range_name(range, rbuf),
 		 flags, data, rc);
 	return unlock(rc);
@@ -82,6 +119,8 @@ static int check_ao_array(const struct handle *hd, int lo, int hi, const int *ra
 
 	if (!ao_chans)
 		return ERR_BAD_DEV_TYPE;
+	if (hd->dev && hd->dev->ao_scan.running)
+		return ERR_ALREADY_ACTIVE;
 	if (lo < 0 || lo > hi || hi >= ao_chans)
 		return ERR_BAD_AO_CHAN;
 	if (!range || !data)
@@ -107,6 +146,13 @@ int ulAOutArray(DaqDeviceHandle h, int lowChan, int highChan, const int *range,
 
 	if (!rc)
 		rc = check_ao_array(hd, lowChan, highChan, range, flags, data);
+	if (!rc) {
+		double v[MAX_CHANS];
+
+		for (i = 0; i <= highChan - lowChan; i++)
+			v[i] = dac_volts(range[i], flags, data[i]);
+		set_dac(hd->dev, lowChan, highChan - lowChan + 1, v, now_s());
+	}
 	/* log the arrays only when their length is known to be sane */
 	if (range && data && lowChan <= highChan && (long long)highChan - lowChan < MAX_CHANS)
 		for (i = 0; i <= highChan - lowChan; i++) {

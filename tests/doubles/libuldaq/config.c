@@ -17,8 +17,7 @@
 
 #include "fake_uldaq.h"
 
-static void die(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));
-static void die(const char *fmt, ...)
+void die(const char *fmt, ...)
 {
 	va_list ap;
 
@@ -207,6 +206,23 @@ static void parse_rule(char *spec)
 	r->once = n == 4;
 }
 
+/* FAKE_ULDAQ_NO_PACER: "ao", "ai", "ai,ao", or "1" for both. */
+static void parse_no_pacer(void)
+{
+	const char *p = env("FAKE_ULDAQ_NO_PACER");
+	char name[FIELD];
+
+	ai_pacer = ao_pacer = 1;
+	while (next_field(&p, name, sizeof name, "FAKE_ULDAQ_NO_PACER")) {
+		if (!strcasecmp(name, "ao") || !strcmp(name, "1"))
+			ao_pacer = 0;
+		if (!strcasecmp(name, "ai") || !strcmp(name, "1"))
+			ai_pacer = 0;
+		if (strcasecmp(name, "ao") && strcasecmp(name, "ai") && strcmp(name, "1"))
+			die("FAKE_ULDAQ_NO_PACER: '%s' is not ao, ai or 1 (both)", name);
+	}
+}
+
 void init(void)
 {
 	char serials[MAX_DEVICES][FIELD], field[4 * FIELD];
@@ -254,6 +270,11 @@ void init(void)
 		if (*field)
 			parse_rule(field);
 
+	parse_no_pacer();
+	ai_burst = env_long("FAKE_ULDAQ_AI_BURST", 128, 1, 1L << 20, 10);
+
 	if ((s = env("FAKE_ULDAQ_LOG")) && !(log_file = fopen(s, "a")))
 		die("FAKE_ULDAQ_LOG: cannot open '%s': %s", s, strerror(errno));
+	if ((s = env("FAKE_ULDAQ_PLANT")))
+		plant_connect(s, env("FAKE_ULDAQ_LOG"));
 }

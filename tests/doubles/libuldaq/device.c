@@ -83,9 +83,11 @@ int ulReleaseDaqDevice(DaqDeviceHandle h)
 	struct handle *hd;
 	int rc = begin("ulReleaseDaqDevice", h, &hd);
 
+	if (!rc && hd->dev)
+		stop_scans(hd->dev, now_s()); /* releasing also disconnects */
 	log_line("ulReleaseDaqDevice %s -> %d", serial_of(hd), rc);
 	if (!rc)
-		memset(hd, 0, sizeof *hd); /* releasing also disconnects */
+		memset(hd, 0, sizeof *hd);
 	return unlock(rc);
 }
 
@@ -107,6 +109,8 @@ int ulDisconnectDaqDevice(DaqDeviceHandle h)
 	struct handle *hd;
 	int rc = begin("ulDisconnectDaqDevice", h, &hd);
 
+	if (!rc && hd->dev)
+		stop_scans(hd->dev, now_s()); /* DaqDevice::disconnectIoDevices */
 	if (!rc)
 		hd->connected = 0;
 	log_line("ulDisconnectDaqDevice %s -> %d", serial_of(hd), rc);

@@ -38,6 +38,8 @@ int initialized;
 char product[FIELD];
 unsigned int product_id;
 int num_devices, ai_chans, ao_chans, num_ai_ranges, num_ao_ranges;
+int ai_pacer = 1, ao_pacer = 1;
+long ai_burst = 128;
 int num_rows, num_rules;
 struct device devices[MAX_DEVICES];
 int ai_ranges[MAX_RANGES], ao_ranges[MAX_RANGES];
@@ -98,6 +100,8 @@ int begin(const char *func, DaqDeviceHandle h, struct handle **hd)
 
 	lock();
 	*hd = find_handle(h);
+	if (*hd && (*hd)->dev) /* time has passed for the device's scans since the last call */
+		catch_up((*hd)->dev, now_s());
 	rc = injected(func, *hd ? (*hd)->desc.uniqueId : NULL);
 	return rc ? rc : *hd ? 0 : ERR_BAD_DEV_HANDLE;
 }

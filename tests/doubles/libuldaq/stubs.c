@@ -1,6 +1,6 @@
 /*
  * stubs.c - every other function the wrapper resolves.  The simulated device
- * has no scans, DIO, counters, timers, events, memory or configuration, so
+ * has no triggers, queues, DIO, counters, timers, events, memory or configuration, so
  * these answer ERR_BAD_DEV_TYPE, as the real library does for such a device;
  * they still count for FAKE_ULDAQ_FAIL.
  */
@@ -41,15 +41,13 @@ STUB(ulDevGetConfig) STUB(ulDevGetConfigStr) STUB(ulDevSetConfig)
 STUB(ulEnableEvent) STUB(ulDisableEvent)
 STUB(ulMemGetInfo) STUB(ulMemRead) STUB(ulMemWrite)
 
-/* analog input: scans, configuration, temperature */
-STUB(ulAInScan) STUB(ulAInScanStatus) STUB(ulAInScanStop) STUB(ulAInScanWait)
-STUB(ulAInLoadQueue) STUB(ulAInSetTrigger) STUB(ulAIGetInfoDbl)
+/* analog input: queues, triggers, configuration, temperature */
+STUB(ulAInLoadQueue) STUB(ulAInSetTrigger)
 STUB(ulAIGetConfig) STUB(ulAISetConfig) STUB(ulAIGetConfigDbl) STUB(ulAISetConfigDbl)
 STUB(ulAIGetConfigStr) STUB(ulTIn) STUB(ulTInArray)
 
-/* analog output: scans, configuration */
-STUB(ulAOutScan) STUB(ulAOutScanStatus) STUB(ulAOutScanStop) STUB(ulAOutScanWait)
-STUB(ulAOutSetTrigger) STUB(ulAOGetInfoDbl) STUB(ulAOGetConfig) STUB(ulAOSetConfig)
+/* analog output: triggers, configuration */
+STUB(ulAOutSetTrigger) STUB(ulAOGetConfig) STUB(ulAOSetConfig)
 
 /* digital I/O */
 STUB(ulDIn) STUB(ulDOut) STUB(ulDBitIn) STUB(ulDBitOut) STUB(ulDInArray) STUB(ulDOutArray)

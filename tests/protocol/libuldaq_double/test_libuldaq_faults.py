@@ -164,6 +164,8 @@ def test_unplugged_or_unknown_devices_and_calls_out_of_order(log: Path) -> None:
         ("FAKE_ULDAQ_FAIL", "ulAIn:DEAD_DEV", "is not FUNC:N:CODE or FUNC:N:CODE:once"),
         ("FAKE_ULDAQ_AI", "1,x", "FAKE_ULDAQ_AI: 'x' is not a number"),
         ("FAKE_ULDAQ_DEVICES", "17", "FAKE_ULDAQ_DEVICES: '17' is not a number from 0 to 16"),
+        ("FAKE_ULDAQ_NO_PACER", "dio", "'dio' is not ao, ai or 1 (both)"),
+        ("FAKE_ULDAQ_AI_BURST", "0", "FAKE_ULDAQ_AI_BURST: '0' is not a number from 1"),
     ],
 )
 def test_a_bad_setting_stops_the_process_with_a_message(
