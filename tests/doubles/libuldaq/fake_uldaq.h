@@ -107,6 +107,8 @@ typedef struct {
 #define AO_FIFO_BYTES 4096 /* AoUsb1608g::FIFO_SIZE */
 #define CLOCK_HZ 64e6      /* the USB-1608G family's pacer clock (Usb1608g.cpp) */
 #define MIN_SCAN_RATE (CLOCK_HZ / 4294967295.0) /* clock / UINT_MAX, both subsystems */
+#define MAX_AO_RATE 500000.0 /* AoUsb1608g, per channel; the throughput is that x channels */
+#define MAX_AI_RATE 500000.0 /* AiUsb1608g for the GX models; also its throughput */
 
 struct row { /* one set of AI channel values; unset ones fall back to a default */
 	double v[MAX_CHANS];
@@ -206,8 +208,12 @@ void set_dac(struct device *dev, int lo, int n, const double *volts, double t);
 /* scan.c: the clock and what the two scans share */
 double now_s(void);
 double pacer_rate(double rate, unsigned int options);
+long long scans_by(const struct scan *sc, double now);
 void catch_up(struct device *dev, double now);
 void fill_status(const struct scan *sc, int *status, TransferStatus *xfer);
+int scan_status(const char *func, DaqDeviceHandle h, int ao, int *status, TransferStatus *xfer);
+int scan_stop(const char *func, DaqDeviceHandle h, int ao);
+int info_dbl(const char *func, DaqDeviceHandle h, int ao, unsigned int item, double *value);
 int wait_scan(const char *func, DaqDeviceHandle h, int ao, unsigned int type, double timeout);
 void stop_scans(struct device *dev, double now);
 const char *volts_list(char *buf, size_t size, const double *v, int n);

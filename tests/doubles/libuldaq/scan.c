@@ -41,6 +41,14 @@ double pacer_rate(double rate, unsigned int options)
 	return CLOCK_HZ / (1.0 + (double)(unsigned int)period);
 }
 
+/* Scans whose time has come by now (finite: at most n). */
+long long scans_by(const struct scan *sc, double now)
+{
+	long long k = now < sc->t0 ? 0 : (long long)floor((now - sc->t0) * sc->rate) + 1;
+
+	return !sc->continuous && k > sc->n ? sc->n : k;
+}
+
 void catch_up(struct device *dev, double now)
 {
 	ao_catch_up(dev, now); /* the D/A first: the A/D may read it back */
@@ -69,6 +77,77 @@ void fill_status(const struct scan *sc, int *status, TransferStatus *xfer)
 						 ((unsigned long long)sc->n * chans));
 }
 
+/* Whether the subsystem (AO or AI) can scan at all: else BAD_DEV_TYPE. */
+static int paced(int ao)
+{
+	return ao ? ao_chans && ao_pacer : ai_chans && ai_pacer;
+}
+
+static struct scan *scan_of(struct device *dev, int ao)
+{
+	return ao ? &dev->ao_scan : &dev->ai_scan;
+}
+
+/* ulAOutScanStatus, ulAInScanStatus (AoUsbBase / AiUsbBase::getStatus). */
+int scan_status(const char *func, DaqDeviceHandle h, int ao, int *status, TransferStatus *xfer)
+{
+	static const struct scan never;
+	struct handle *hd;
+	int rc = begin(func, h, &hd);
+
+	if (!rc && !paced(ao))
+		rc = ERR_BAD_DEV_TYPE;
+	if (!rc && (!status || !xfer))
+		rc = ERR_BAD_ARG;
+	if (!rc)
+		fill_status(hd->dev ? scan_of(hd->dev, ao) : &never, status, xfer);
+	return unlock(rc);
+}
+
+/* ulAOutScanStop, ulAInScanStop: stopping an idle scan is no error. */
+int scan_stop(const char *func, DaqDeviceHandle h, int ao)
+{
+	struct handle *hd;
+	int rc = begin(func, h, &hd);
+
+	if (!rc && !paced(ao))
+		rc = ERR_BAD_DEV_TYPE;
+	if (!rc && hd->dev)
+		(ao ? ao_stop : ai_stop)(hd->dev, now_s());
+	log_line("%s %s -> %d", func, serial_of(hd), rc);
+	return unlock(rc);
+}
+
+/* ulc.cpp's ulAOGetInfoDbl, ulAIGetInfoDbl; a subsystem without a pacer reports no
+ * rates.  The burst items are the AI's only. */
+int info_dbl(const char *func, DaqDeviceHandle h, int ao, unsigned int item, double *value)
+{
+	struct handle *hd;
+	int rc = begin(func, h, &hd), pacer = ao ? ao_pacer : ai_pacer;
+
+	if (!rc && !value)
+		rc = ERR_BAD_ARG;
+	if (!rc && !(ao ? ao_chans : ai_chans))
+		rc = ERR_BAD_DEV_TYPE;
+	if (!rc) {
+		switch (item) {
+		case INFO_MIN_SCAN_RATE: *value = pacer ? MIN_SCAN_RATE : 0; break;
+		case INFO_MAX_SCAN_RATE: *value = !pacer ? 0 : ao ? MAX_AO_RATE : MAX_AI_RATE; break;
+		case INFO_MAX_THROUGHPUT:
+			*value = !pacer ? 0 : ao ? MAX_AO_RATE * ao_chans : MAX_AI_RATE;
+			break;
+		case INFO_MAX_BURST_RATE: case INFO_MAX_BURST_THROUGHPUT:
+			if (ao)
+				rc = ERR_BAD_INFO_ITEM;
+			else
+				*value = 0;
+			break;
+		default: rc = ERR_BAD_INFO_ITEM;
+		}
+	}
+	return unlock(rc);
+}
+
 /* IoDevice::waitUntilDone: WAIT_UNTIL_DONE with a timeout > 0 waits up to that
  * long (ERR_TIMEDOUT if the scan still runs), -1 for ever; any other type or
  * timeout returns at once.  The lock is let go while sleeping, so another
@@ -80,9 +159,9 @@ int wait_scan(const char *func, DaqDeviceHandle h, int ao, unsigned int type, do
 	double now, deadline, wake;
 	int rc = begin(func, h, &hd);
 
-	if (!rc && !(ao ? ao_chans && ao_pacer : ai_chans && ai_pacer))
+	if (!rc && !paced(ao))
 		rc = ERR_BAD_DEV_TYPE;
-	sc = !rc && hd->dev ? (ao ? &hd->dev->ao_scan : &hd->dev->ai_scan) : NULL;
+	sc = !rc && hd->dev ? scan_of(hd->dev, ao) : NULL;
 	if (sc && sc->running && type == WAIT_UNTIL_DONE && (timeout > 0 || timeout == -1)) {
 		now = now_s();
 		deadline = timeout > 0 ? now + timeout : INFINITY;

@@ -17,16 +17,8 @@
 
 #include "fake_uldaq.h"
 
-#define MAX_AI_RATE 500000.0 /* AiUsb1608g for the GX models; also the throughput */
 #define AI_SIMULATED (SO_SINGLEIO | SO_BLOCKIO | SO_CONTINUOUS)
 #define AI_OPTIONS (AI_SIMULATED | SO_EXTCLOCK | SO_EXTTRIGGER | SO_RETRIGGER | SO_BURSTMODE)
-
-static long long sampled_by(const struct scan *sc, double now)
-{
-	long long k = now < sc->t0 ? 0 : (long long)floor((now - sc->t0) * sc->rate) + 1;
-
-	return !sc->continuous && k > sc->n ? sc->n : k;
-}
 
 double ai_done_at(const struct scan *sc)
 {
@@ -62,7 +54,7 @@ void ai_catch_up(struct device *dev, double now)
 	long long k = 0, i, acquired, old, deliver, buffer = 0;
 	double *v;
 
-	if (!sc->running || (acquired = sampled_by(sc, now)) == sc->done)
+	if (!sc->running || (acquired = scans_by(sc, now)) == sc->done)
 		return;
 	buffer = sc->n * sc->chans;
 	old = sc->done * sc->chans;
@@ -177,17 +169,7 @@ int ulAInScan(DaqDeviceHandle h, int lowChan, int highChan, int inputMode, int r
 
 int ulAInScanStatus(DaqDeviceHandle h, int *status, TransferStatus *xfer)
 {
-	static const struct scan never;
-	struct handle *hd;
-	int rc = begin("ulAInScanStatus", h, &hd);
-
-	if (!rc && !(ai_chans && ai_pacer))
-		rc = ERR_BAD_DEV_TYPE;
-	if (!rc && (!status || !xfer))
-		rc = ERR_BAD_ARG;
-	if (!rc)
-		fill_status(hd->dev ? &hd->dev->ai_scan : &never, status, xfer);
-	return unlock(rc);
+	return scan_status("ulAInScanStatus", h, 0, status, xfer);
 }
 
 int ulAInScanWait(DaqDeviceHandle h, unsigned int waitType, long long waitParam, double timeout)
@@ -198,37 +180,11 @@ int ulAInScanWait(DaqDeviceHandle h, unsigned int waitType, long long waitParam,
 
 int ulAInScanStop(DaqDeviceHandle h)
 {
-	struct handle *hd;
-	int rc = begin("ulAInScanStop", h, &hd);
-
-	if (!rc && !(ai_chans && ai_pacer))
-		rc = ERR_BAD_DEV_TYPE;
-	if (!rc && hd->dev)
-		ai_stop(hd->dev, now_s());
-	log_line("ulAInScanStop %s -> %d", serial_of(hd), rc);
-	return unlock(rc);
+	return scan_stop("ulAInScanStop", h, 0);
 }
 
-/* ulc.cpp's ulAIGetInfoDbl; a device without a pacer reports no rates. */
 int ulAIGetInfoDbl(DaqDeviceHandle h, unsigned int item, unsigned int index, double *value)
 {
-	struct handle *hd;
-	int rc = begin("ulAIGetInfoDbl", h, &hd);
-
 	(void)index;
-	if (!rc && !value)
-		rc = ERR_BAD_ARG;
-	if (!rc && !ai_chans)
-		rc = ERR_BAD_DEV_TYPE;
-	if (!rc) {
-		switch (item) {
-		case INFO_MIN_SCAN_RATE: *value = ai_pacer ? MIN_SCAN_RATE : 0; break;
-		case INFO_MAX_SCAN_RATE: case INFO_MAX_THROUGHPUT:
-			*value = ai_pacer ? MAX_AI_RATE : 0;
-			break;
-		case INFO_MAX_BURST_RATE: case INFO_MAX_BURST_THROUGHPUT: *value = 0; break;
-		default: rc = ERR_BAD_INFO_ITEM;
-		}
-	}
-	return unlock(rc);
+	return info_dbl("ulAIGetInfoDbl", h, 0, item, value);
 }

@@ -19,7 +19,6 @@
 
 #include "fake_uldaq.h"
 
-#define MAX_AO_RATE 500000.0         /* AoUsb1608g: per channel; throughput x channels */
 #define XFER_COUNT 32                /* UsbScanTransferOut::MAX_XFER_COUNT */
 #define MAX_STAGE_BYTES 16384        /* UsbScanTransferOut::MAX_STAGE_SIZE */
 #define PACKET_BYTES 512             /* the bulk endpoint's packet */
@@ -50,14 +49,6 @@ static long long ahead(const struct scan *sc)
 			stage = MAX_STAGE_BYTES;
 	}
 	return (XFER_COUNT * stage + AO_FIFO_BYTES) / 2;
-}
-
-/* Scans whose time has come by now (finite: at most n). */
-static long long played_by(const struct scan *sc, double now)
-{
-	long long k = now < sc->t0 ? 0 : (long long)floor((now - sc->t0) * sc->rate) + 1;
-
-	return !sc->continuous && k > sc->n ? sc->n : k;
 }
 
 /* When the library will notice that a finite scan has ended (see the top). */
@@ -93,7 +84,7 @@ void ao_catch_up(struct device *dev, double now)
 
 	if (!sc->running)
 		return;
-	p = played_by(sc, now);
+	p = scans_by(sc, now);
 	for (k = sc->done; k < p; k++) {
 		log_line("aoscan-played %s %lld %.6f %s", dev->serial, k, sc->t0 + (double)k / sc->rate,
 			 volts_list(vs, sizeof vs, sample_volts(sc, k), sc->chans));
@@ -226,17 +217,7 @@ int ulAOutScan(DaqDeviceHandle h, int lowChan, int highChan, int range, int samp
 
 int ulAOutScanStatus(DaqDeviceHandle h, int *status, TransferStatus *xfer)
 {
-	static const struct scan never;
-	struct handle *hd;
-	int rc = begin("ulAOutScanStatus", h, &hd);
-
-	if (!rc && !(ao_chans && ao_pacer))
-		rc = ERR_BAD_DEV_TYPE;
-	if (!rc && (!status || !xfer))
-		rc = ERR_BAD_ARG;
-	if (!rc)
-		fill_status(hd->dev ? &hd->dev->ao_scan : &never, status, xfer);
-	return unlock(rc);
+	return scan_status("ulAOutScanStatus", h, 1, status, xfer);
 }
 
 int ulAOutScanWait(DaqDeviceHandle h, unsigned int waitType, long long waitParam, double timeout)
@@ -247,35 +228,11 @@ int ulAOutScanWait(DaqDeviceHandle h, unsigned int waitType, long long waitParam
 
 int ulAOutScanStop(DaqDeviceHandle h)
 {
-	struct handle *hd;
-	int rc = begin("ulAOutScanStop", h, &hd);
-
-	if (!rc && !(ao_chans && ao_pacer))
-		rc = ERR_BAD_DEV_TYPE;
-	if (!rc && hd->dev)
-		ao_stop(hd->dev, now_s());
-	log_line("ulAOutScanStop %s -> %d", serial_of(hd), rc);
-	return unlock(rc);
+	return scan_stop("ulAOutScanStop", h, 1);
 }
 
-/* ulc.cpp's ulAOGetInfoDbl; a device without a pacer reports no rates. */
 int ulAOGetInfoDbl(DaqDeviceHandle h, unsigned int item, unsigned int index, double *value)
 {
-	struct handle *hd;
-	int rc = begin("ulAOGetInfoDbl", h, &hd);
-
 	(void)index;
-	if (!rc && !value)
-		rc = ERR_BAD_ARG;
-	if (!rc && !ao_chans)
-		rc = ERR_BAD_DEV_TYPE;
-	if (!rc) {
-		switch (item) {
-		case INFO_MIN_SCAN_RATE: *value = ao_pacer ? MIN_SCAN_RATE : 0; break;
-		case INFO_MAX_SCAN_RATE: *value = ao_pacer ? MAX_AO_RATE : 0; break;
-		case INFO_MAX_THROUGHPUT: *value = ao_pacer ? MAX_AO_RATE * ao_chans : 0; break;
-		default: rc = ERR_BAD_INFO_ITEM;
-		}
-	}
-	return unlock(rc);
+	return info_dbl("ulAOGetInfoDbl", h, 1, item, value);
 }
