@@ -5,8 +5,11 @@
  * libuldaq.so and put first on LD_LIBRARY_PATH, the fake lets the real wrapper
  * run without hardware:
  *   - it simulates one or more USB-1608GX-2AO-like devices;
- *   - ulAIn returns scripted volts; ulAOut / ulAOutArray are validated like the
- *     real library does it and recorded in a log file;
+ *   - ulAIn returns scripted volts, or a plant's (FAKE_ULDAQ_PLANT); ulAOut /
+ *     ulAOutArray are validated like the real library does it and recorded in
+ *     a log file;
+ *   - the paced scans (ulAOutScan, ulAInScan) run on the monotonic clock,
+ *     computed lazily inside each call (scan.c);
  *   - FAKE_ULDAQ_FAIL makes chosen calls fail with chosen UL error codes.
  *
  * Configuration comes from FAKE_ULDAQ_* environment variables, read on the
@@ -17,8 +20,9 @@
  * Argument checks and their order follow the real library (ulc.cpp,
  * AiDevice.cpp, AoDevice.cpp in github.com/mccdaq/uldaq), so a test sees the
  * error codes a real device gives.  The functions of subsystems the simulated
- * device lacks (scans, DIO, counters, timers, events, memory, configuration)
- * answer ERR_BAD_DEV_TYPE, as the real library does for such a device.
+ * device lacks (triggers, queues, DIO, counters, timers, events, memory,
+ * configuration) answer ERR_BAD_DEV_TYPE, as the real library does for such a
+ * device.
  * Every symbol the wrapper resolves is exported: `make check` verifies it.
  *
  * This file holds the simulated state and the plumbing of every entry point
