@@ -3,9 +3,11 @@
 Runs against the fake libuldaq (tests/doubles/libuldaq), whose calls return at once, so
 the figures are prctl's and the uldaq wrapper's Python and ctypes overhead, to set
 beside the ~1 ms a real single-point call takes over full-speed USB (docs/design.md §10). Prints
-JSON (microseconds per call: median, p99, max):
+JSON (microseconds per call: median, p99, max). With --plant the fake's A/D is answered
+by its plant server (tests/doubles/libuldaq/README.md), which adds its round trips and the
+physics to each call: what a uldaq:// move on the double costs in CI.
 
-    python scripts/bench_uldaq_overhead.py [--ticks N]
+    python scripts/bench_uldaq_overhead.py [--ticks N] [--plant]
 """
 
 from __future__ import annotations
@@ -49,9 +51,14 @@ print(json.dumps({"ticks": TICKS, "read_inputs (4 ulAIn)": figures(reads),
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--ticks", type=int, default=20000)
+    parser.add_argument("--plant", action="store_true", help="A/D answered by the plant")
     args = parser.parse_args()
-    proc = harness.run_python(CHILD.replace("TICKS", str(args.ticks)), {}, timeout=600)
-    print(harness.assert_ok(proc), end="")
+    code = CHILD.replace("TICKS", str(args.ticks))
+    if not args.plant:
+        print(harness.assert_ok(harness.run_python(code, {}, timeout=600)), end="")
+        return
+    with harness.plant_server(rig="prototype") as plant:
+        print(harness.assert_ok(harness.run_python(code, plant.env, timeout=600)), end="")
 
 
 if __name__ == "__main__":
