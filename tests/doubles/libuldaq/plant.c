@@ -6,7 +6,7 @@
  * process, so it outlives a host that is killed and plays the rest of a scan.
  *
  * Requests (times on CLOCK_MONOTONIC, shared by every process of the machine):
- *   hello LOG                          the double's log (FAKE_ULDAQ_LOG), or -
+ *   hello LOG                          the double's log (FAKE_ULDAQ_LOG, absolute), or -
  *   ao SERIAL T V0 V1 ...              every D/A channel's volts from time T on
  *   ai SERIAL T CH                     -> ok VOLTS: A/D channel CH at time T
  *   ais SERIAL T0 DT COUNT LO HI       -> ok V...: COUNT scans of LO..HI, at T0 + k DT
@@ -104,7 +104,14 @@ void plant_connect(const char *path, const char *log_path)
 	    connect(sock, (struct sockaddr *)&addr, sizeof addr) < 0)
 		die("FAKE_ULDAQ_PLANT: cannot connect to '%s': %s", path, strerror(errno));
 	plant_on = 1;
-	add(&t, "hello %s", log_path ? log_path : "-");
+	if (log_path) { /* the server's working directory is not ours */
+		char *full = realpath(log_path, NULL);
+
+		add(&t, "hello %s", full ? full : log_path);
+		free(full);
+	} else {
+		add(&t, "hello -");
+	}
 	ask(&t);
 }
 
