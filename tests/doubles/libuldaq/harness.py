@@ -30,7 +30,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 LIB_DIR = Path(__file__).resolve().parent
 ROOT = LIB_DIR.parents[2]
@@ -164,12 +164,25 @@ def plant_server(rig: str = "model", options: str = "") -> Iterator[PlantServer]
             process.wait()
             errors.seek(0)
             raise RuntimeError(f"the plant server did not start:\n{errors.read()}")
-        yield PlantServer(path, process)
-        if process.poll() is not None:
-            errors.seek(0)
-            raise AssertionError(f"the plant server died ({process.returncode}):\n{errors.read()}")
+        try:
+            yield PlantServer(path, process)
+        except Exception as exc:
+            _raise_if_died(process, errors, exc)
+            raise
+        _raise_if_died(process, errors, None)
     finally:
         process.terminate()
         process.wait(timeout=10)
         errors.close()
         shutil.rmtree(directory, ignore_errors=True)
+
+
+def _raise_if_died(
+    process: subprocess.Popen[str], errors: IO[str], cause: BaseException | None
+) -> None:
+    """What failed was the plant server itself: say so, with its stderr."""
+    if process.poll() is not None:
+        errors.seek(0)
+        raise AssertionError(
+            f"the plant server died ({process.returncode}):\n{errors.read()}"
+        ) from cause

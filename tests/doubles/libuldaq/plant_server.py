@@ -324,20 +324,27 @@ def serve(path: Path, server: Server, out: TextIO) -> None:
                 sel.register(conn, selectors.EVENT_READ, Client(conn))
                 continue
             client: Client = key.data
-            chunk = client.sock.recv(1 << 16)
-            if not chunk:
+            try:
+                serve_client(server, client)
+            except OSError:  # ended (EOF), or killed with a request unanswered
                 sel.unregister(client.sock)
                 client.sock.close()
                 server.gone(client)
-                continue
-            client.buffer += chunk
-            while b"\n" in client.buffer:
-                raw, client.buffer = client.buffer.split(b"\n", 1)
-                try:
-                    reply = server.handle(client, raw.decode())
-                except (ValueError, IndexError) as exc:
-                    reply = f"error: {exc} in {raw[:60]!r}"
-                client.sock.sendall(reply.encode() + b"\n")
+
+
+def serve_client(server: Server, client: Client) -> None:
+    """Answer the client's complete lines; OSError once it has gone."""
+    chunk = client.sock.recv(1 << 16)
+    if not chunk:
+        raise ConnectionResetError("end of stream")
+    client.buffer += chunk
+    while b"\n" in client.buffer:
+        raw, client.buffer = client.buffer.split(b"\n", 1)
+        try:
+            reply = server.handle(client, raw.decode())
+        except (ValueError, IndexError) as exc:
+            reply = f"error: {exc} in {raw[:60]!r}"
+        client.sock.sendall(reply.encode() + b"\n")
 
 
 def main(argv: list[str] | None = None) -> int:

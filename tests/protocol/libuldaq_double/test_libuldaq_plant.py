@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 import textwrap
@@ -202,3 +203,18 @@ def test_a_prctl_run_on_uldaq_moves_the_plant(tmp_path: Path) -> None:
     meta: dict[str, Any] = json.loads((record / "meta.json").read_text())
     assert meta["board_info"]["backend"] == "uldaq"
     assert meta["final"] != meta["start"]  # the pots the record read moved too
+
+
+def test_the_plant_server_outlives_a_host_killed_before_its_reply() -> None:
+    with harness.plant_server() as plant:
+        for _ in range(3):  # each asks for 3000 scans and is gone before the answer
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as host:  # no reply read
+                host.connect(str(plant.socket))
+                now = time.monotonic()
+                write = f"ao {SERIAL} {now!r} 3 3\n"
+                reads = f"ais {SERIAL} {now!r} 0.001 3000 0 3\n"
+                host.sendall(f"hello -\n{write}{reads}".encode())
+        time.sleep(0.5)
+        # whichever of its requests the server had answered when it found the host
+        # gone, it still serves (a server that died with its host fails here)
+        assert set(plant.state()) == {"t", "theta", "xoa", "dac", "scan_end"}
