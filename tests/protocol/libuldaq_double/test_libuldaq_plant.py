@@ -129,8 +129,8 @@ def test_a_d_a_scan_drives_the_plant_at_its_sample_times_with_sim_physics() -> N
 def test_a_killed_host_leaves_the_plant_playing_its_scan_to_the_0v_tail(log: Path) -> None:
     code = PLANT + textwrap.dedent(
         """
-        buf = table((-3.0, 2.0), 40, 20)
-        ao.a_out_scan(0, 1, BIP10, 60, 100.0, ScanOption.DEFAULTIO, AOutScanFlag.DEFAULT, buf)
+        buf = table((-3.0, 2.0), 160, 40)  # 2 s: the kill at 0.15 s lands well inside
+        ao.a_out_scan(0, 1, BIP10, 200, 100.0, ScanOption.DEFAULTIO, AOutScanFlag.DEFAULT, buf)
         print("started", flush=True)
         while True:  # a host polling its board, until it is killed
             ao.get_scan_status()
@@ -158,9 +158,9 @@ def test_a_killed_host_leaves_the_plant_playing_its_scan_to_the_0v_tail(log: Pat
     # the dead host's double logged the first samples, the plant server the rest
     assert before and after
     indices = [int(p[2]) for p in before + after]
-    assert indices == list(range(60))
-    assert [p[4] for p in after[-20:]] == ["0.000000,0.000000"] * 20
-    assert lines[-1].startswith(f"aoscan-end {SERIAL} 60 ")
+    assert indices == list(range(200))
+    assert [p[4] for p in after[-40:]] == ["0.000000,0.000000"] * 40
+    assert lines[-1].startswith(f"aoscan-end {SERIAL} 200 ")
     assert lines[-1].endswith(" 0.000000,0.000000")
     assert state["dac"][:2] == [0.0, 0.0]
 
