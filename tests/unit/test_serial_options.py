@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import socket
 
 import pytest
 
@@ -10,6 +11,7 @@ from prctl.boards.registry import parse_board_url
 from prctl.boards.serial.options import FORM, SerialOptions, parse_serial_options
 from prctl.config import RigConfig, load_rig
 from prctl.errors import BoardUrlError
+from tests.unit.cli import one_error_line, prctl
 
 
 @functools.cache
@@ -38,6 +40,11 @@ def test_values_with_and_without_units() -> None:
     ("url", "why"),
     [
         ("serial://", "no device path"),
+        ("serial://socket://127.0.0.1:9", "the device must be an absolute device path"),
+        ("serial://rfc2217://localhost:7000", "the device must be an absolute device path"),
+        ("serial://loop://", "the device must be an absolute device path"),
+        ("serial:///dev/x/socket://h:1", "the device must be an absolute device path"),
+        ("serial://dev/ttyACM0", "the device must be an absolute device path"),
         ("serial:///dev/x?baud=fast", "baud must be a whole number"),
         ("serial:///dev/x?baud=0", "baud must be a whole number"),
         ("serial:///dev/x?timeout=", "option 'timeout' has no value"),
@@ -60,3 +67,16 @@ def test_bad_values_are_one_line_with_the_form(url: str, why: str) -> None:
 def test_an_unknown_option_is_refused_by_the_registry() -> None:
     with pytest.raises(BoardUrlError, match="unknown option 'speed'"):
         parse_board_url("serial:///dev/ttyACM0?speed=9600")
+
+
+def test_a_pyserial_url_never_reaches_the_network() -> None:
+    """`serial://socket://HOST:PORT` is refused before pyserial's socket handler connects."""
+    with socket.create_server(("127.0.0.1", 0)) as server:
+        port = server.getsockname()[1]
+        url = f"serial://socket://127.0.0.1:{port}"
+        result = prctl("zero", "--board", url)
+        assert result.returncode == 2, result.stderr
+        assert "the device must be an absolute device path" in one_error_line(result)
+        server.setblocking(False)
+        with pytest.raises(BlockingIOError):
+            server.accept()  # nobody connected

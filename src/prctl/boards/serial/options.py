@@ -20,6 +20,7 @@ from prctl.boards.serial.protocol import MAX_WATCHDOG_MS
 from prctl.boards.url_options import option_error, quantity, require_values
 from prctl.config import RigConfig
 from prctl.errors import BoardUrlError
+from prctl.units import shown
 
 FORM = (
     "serial:///dev/ttyACM0[?baud=INT][&timeout=TIME][&watchdog=TIME] (a bare time is in "
@@ -50,6 +51,7 @@ def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
     """The options of a `serial://` URL; anything wrong is one `BoardUrlError` line."""
     if not url.path:
         raise _error(url, "no device path")
+    _require_device_path(url)
     require_values(url, FORM)
     opts = url.options
     period = rig.control.period
@@ -73,6 +75,16 @@ def parse_serial_options(url: BoardUrl, rig: RigConfig) -> SerialOptions:
     return SerialOptions(
         device=url.path, baud=int(baud_text), timeout_s=timeout, watchdog_ms=watchdog_ms
     )
+
+
+def _require_device_path(url: BoardUrl) -> None:
+    """Refuse a device that is not an absolute path before anything opens it.
+
+    pyserial's `serial_for_url` hands `socket://`, `rfc2217://`, `loop://`, ... to its URL
+    handlers, which open network connections or fake ports: a board is a local device.
+    """
+    if not url.path.startswith("/") or "://" in url.path:
+        raise _error(url, f"the device must be an absolute device path, got {shown(url.path)}")
 
 
 def _seconds(url: BoardUrl, key: str, text: str) -> float:
