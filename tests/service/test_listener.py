@@ -96,3 +96,16 @@ def test_an_activated_socket_is_preferred_and_left_to_systemd(tmp_path: Path) ->
         api_listener(only_datagrams, passed),
     ):
         pass
+
+
+def test_stopping_leaves_a_socket_another_service_bound_at_the_same_path(tmp_path: Path) -> None:
+    path = tmp_path / "rig.sock"
+    with api_listener([], path):
+        path.unlink()  # someone removes our live socket file...
+        second = bind_socket(path)  # ...and a second service binds the path
+    try:
+        assert stat.S_ISSOCK(path.lstat().st_mode)  # stopping the first left it
+        with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as client:
+            client.connect(str(path))
+    finally:
+        second.close()

@@ -24,7 +24,9 @@ BACKLOG = 128
 def api_listener(activated: list[socket.socket], path: Path) -> Iterator[socket.socket]:
     """The socket to serve on: the first activated stream socket, else `path` bound here.
 
-    A socket bound here is removed on exit; an activated one belongs to systemd.
+    A socket bound here is removed on exit, if the file at `path` is still the one bound
+    (a second service may have bound the path since someone removed ours); an activated
+    one belongs to systemd.
     """
     streams = [s for s in activated if s.family == socket.AF_UNIX and s.type == socket.SOCK_STREAM]
     chosen = streams[0] if streams else None
@@ -41,12 +43,24 @@ def api_listener(activated: list[socket.socket], path: Path) -> Iterator[socket.
             chosen.close()
         return
     sock = bind_socket(path)
+    bound = _identity(path)
     try:
         yield sock
     finally:
+        # Compared while our socket is still open, so its inode is not free for reuse.
+        if bound is not None and _identity(path) == bound:
+            with contextlib.suppress(FileNotFoundError):
+                path.unlink()
         sock.close()
-        with contextlib.suppress(FileNotFoundError):
-            path.unlink()
+
+
+def _identity(path: Path) -> tuple[int, int] | None:
+    """The file at `path` (device, inode), not following a link; None if there is none."""
+    try:
+        info = path.lstat()
+    except OSError:
+        return None
+    return (info.st_dev, info.st_ino)
 
 
 def bind_socket(path: Path) -> socket.socket:
