@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -78,3 +80,23 @@ def test_a_bad_length_unit_is_refused_before_anything_is_drawn(
         == f"error: --length-unit: {unit!r} is not a length unit; give one such as in, mm, cm or m"
     )
     assert not (run / "figures").exists()
+
+
+@pytest.mark.parametrize("backend", ["nonesuch", "TkAgg", ""])
+def test_the_figures_are_drawn_off_screen_whatever_mplbackend_says(
+    make_run: MakeRun, tmp_path: Path, backend: str
+) -> None:
+    run = make_run()
+    out = tmp_path / "figures"
+    env = os.environ | {"MPLBACKEND": backend, "DISPLAY": ""}
+    result = subprocess.run(
+        [sys.executable, "-m", "prctl", "plot", str(run), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""
+    assert (out / "joints.png").read_bytes().startswith(b"\x89PNG")
