@@ -7,13 +7,16 @@ since tomllib's cost grows with depth faster than the file.
 
 from __future__ import annotations
 
+import errno
 import os
+import stat
 import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from prctl.errors import ConfigError
+from prctl.regular_file import file_kind
 from prctl.units import shown
 
 ETC_DIR = Path("/etc/prctl")
@@ -44,11 +47,35 @@ def _is_path(name: str) -> bool:
 
 
 def _is_file(path: Path) -> bool:
-    """Whether `path` is a file; a name no file system takes (too long) is none."""
+    """Whether `path` is a file; a name no file system takes (too long) is none.
+
+    Something else there (a link whose mount is gone, a directory, a FIFO, a file behind
+    a directory we may not search) is refused rather than passed over: a site's config
+    that vanished must not quietly give way to the next one in the search path.
+    """
     try:
-        return path.is_file()
-    except OSError:
+        info = path.lstat()
+    except (FileNotFoundError, NotADirectoryError):
         return False
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            return False
+        raise _unusable(path, f"cannot be looked at ({exc.strerror})") from None
+    if stat.S_ISLNK(info.st_mode):
+        try:
+            info = path.stat()
+        except OSError as exc:
+            raise _unusable(path, f"is a symbolic link to nothing ({exc.strerror})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise _unusable(path, f"is {file_kind(info.st_mode)}, not a file")
+    return True
+
+
+def _unusable(path: Path, what: str) -> ConfigError:
+    return ConfigError(
+        f"{what}; restore the config file there or remove what is in its place",
+        source=str(path),
+    )
 
 
 def resolve_rig(name: str) -> Path:

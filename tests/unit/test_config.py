@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import tomllib
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -11,6 +13,7 @@ import pytest
 from prctl.config import ConfigWarning, load_rig, validate_rig, with_plant
 from prctl.config_files import resolve_rig, shipped_dir
 from prctl.errors import ConfigError
+from tests.unit.cli import one_error_line, prctl
 
 OZF_IN = 0.00706155181422604  # N*m, exact from the ounce-force and the inch
 INCH = 0.0254
@@ -164,3 +167,45 @@ def test_plant_overlay_may_not_change_the_controller(tmp_path: Path) -> None:
         with_plant(load_rig("prototype"), str(path))
     with pytest.raises(ConfigError, match="no such plant overlay 'nope'; shipped overlays"):
         with_plant(load_rig("prototype"), "nope")
+
+
+def _dangling(path: Path) -> None:
+    path.symlink_to(path.parent / "mount-gone" / "prototype.toml")
+
+
+def _directory(path: Path) -> None:
+    path.mkdir()
+
+
+def _fifo(path: Path) -> None:
+    os.mkfifo(path)
+
+
+@pytest.mark.parametrize(
+    ("make", "why"),
+    [
+        (_dangling, "is a symbolic link to nothing"),
+        (_directory, "is a directory, not a file"),
+        (_fifo, "is a FIFO, not a file"),
+    ],
+)
+def test_a_site_config_there_but_unusable_is_refused_not_replaced_by_the_shipped_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, make: Callable[[Path], None], why: str
+) -> None:
+    site = tmp_path / "site"
+    site.mkdir()
+    make(site / "prototype.toml")
+    monkeypatch.setenv("PRCTL_CONFIG_DIR", str(site))
+    with pytest.raises(ConfigError, match=why) as refused:
+        load_rig("prototype")
+    assert str(refused.value).startswith(f"{site / 'prototype.toml'}: ")
+    result = prctl("check-config", "prototype", env=os.environ | {"PRCTL_CONFIG_DIR": str(site)})
+    assert result.returncode == 2
+    assert one_error_line(result).startswith(f"error: {site / 'prototype.toml'}: ")
+
+
+def test_a_site_config_dir_that_is_not_there_falls_through(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("PRCTL_CONFIG_DIR", str(tmp_path / "absent"))
+    assert resolve_rig("prototype") == shipped_dir() / "prototype.toml"
