@@ -113,6 +113,7 @@ def _fit_and_write(
 
     from rich.console import Console
 
+    from prctl.atomic import write_text_atomic
     from prctl.identify.figures import fit_figure
     from prctl.identify.fit import fit_axes, with_motor
     from prctl.identify.report import fits_json, replacements, show_fits
@@ -130,7 +131,9 @@ def _fit_and_write(
         for fit in fits:
             png = fit_figure(config, fit, figures / f"identify-{fit.axis}.png")
             typer.echo(f"figure: {png}")
-        (record.path / "identify.json").write_text(json.dumps(fits_json(fits), indent=2) + "\n")
+        write_text_atomic(
+            record.path / "identify.json", json.dumps(fits_json(fits), indent=2) + "\n"
+        )
     header = [
         f"{write.name}: {config.name} with motor values identified by `prctl identify`",
         f"on {datetime.now().astimezone().isoformat(timespec='seconds')} from:",

@@ -312,7 +312,9 @@ def output_dir(text: str, option: str) -> Path:
 
 def output_file(text: str, option: str, suffix: str) -> Path:
     """An output file ending in `suffix`, checked before any work is done; one that exists
-    must be a regular file, since it is replaced (a device node or a fifo never is)."""
+    must be a regular file, since it is replaced (a device node or a fifo never is), and
+    not a link (`prctl.atomic`)."""
+    from prctl.atomic import refuse_link
     from prctl.errors import ConfigError
 
     path = _check_path_text(text, option)
@@ -324,6 +326,7 @@ def output_file(text: str, option: str, suffix: str) -> Path:
             "to replace",
             key=option,
         )
+    refuse_link(path)
     _check_parent(path, option)
     return path
 

@@ -20,6 +20,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from prctl.atomic import commit, create_exclusive, write_atomic
 from prctl.errors import ConfigError
 from prctl.records.buffer import COLUMNS, PHASE, K, SampleBuffer
 from prctl.records.schema import PHASES
@@ -98,14 +99,6 @@ def check_runs_dir(runs_dir: Path, rig_name: str) -> None:
         ) from None
 
 
-def _fsync_dir(directory: Path) -> None:
-    fd = os.open(directory, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def json_ready(value: Any) -> Any:
     """`value` as it reads back from JSON: tuples as lists, NaN and infinities as null."""
     if isinstance(value, float) and not math.isfinite(value):
@@ -123,14 +116,8 @@ def _json_bytes(doc: dict[str, Any]) -> bytes:
 
 def write_json_atomic(path: Path, doc: dict[str, Any]) -> int:
     """`doc` as `path`, whole or not at all; its size in bytes."""
-    tmp = path.with_name(f".{path.name}.tmp")
     data = _json_bytes(doc)
-    with tmp.open("wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    tmp.replace(path)
-    _fsync_dir(path.parent)
+    write_atomic(path, lambda fh: fh.write(data))
     return len(data)
 
 
@@ -149,8 +136,7 @@ class ReservedJson:
 
     def __init__(self, path: Path, size: int) -> None:
         self.path = path
-        self._tmp = path.with_name(f".{path.name}.final")
-        self._fd = os.open(self._tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        self._fd, self._tmp = create_exclusive(path, 0o644)
         try:
             os.posix_fallocate(self._fd, 0, size)
             os.fsync(self._fd)
@@ -167,11 +153,9 @@ class ReservedJson:
             while written < len(data):
                 written += os.pwrite(self._fd, data[written:], written)
             os.ftruncate(self._fd, len(data))
-            os.fsync(self._fd)
+            commit(self._fd, self._tmp, self.path)
         finally:
             os.close(self._fd)
-        self._tmp.replace(self.path)
-        _fsync_dir(self.path.parent)
 
 
 def format_rows(rows: list[list[float]]) -> str:
@@ -194,7 +178,9 @@ class SampleWriter:
         self.written = 0
         self.error: str | None = None
         self._stop = threading.Event()
-        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
+        # A new file in the new run directory: exclusive, so nothing planted is opened.
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_APPEND | os.O_CLOEXEC
+        self._fd = os.open(path, flags, 0o644)
         self._append(",".join(COLUMNS) + "\n")
         self._thread = threading.Thread(target=self._run, name="prctl-samples", daemon=True)
 
