@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from prctl.errors import ConfigError
-from prctl.regular_file import file_kind
+from prctl.regular_file import FileTooLargeError, UnreadableFileError, file_kind, read_regular
 from prctl.units import shown
 
 ETC_DIR = Path("/etc/prctl")
@@ -110,15 +110,16 @@ def resolve_plant(name: str) -> Path:
 def read_toml(path: Path) -> dict[str, Any]:
     """A config file's TOML, refused in one line if too large, malformed or too deep."""
     try:
-        with path.open("rb") as fh:
-            text = fh.read(MAX_CONFIG_BYTES + 1)
+        text = read_regular(path, MAX_CONFIG_BYTES)
     except OSError as exc:
         raise ConfigError(f"cannot read: {exc.strerror}", source=str(path)) from None
-    if len(text) > MAX_CONFIG_BYTES:
+    except FileTooLargeError:
         raise ConfigError(
             f"larger than {MAX_CONFIG_BYTES // 1024} KiB; a rig config is a few KiB",
             source=str(path),
-        )
+        ) from None
+    except UnreadableFileError as exc:
+        raise ConfigError(str(exc), source=str(path)) from None
     longest = max(len(line) for line in text.splitlines() or [b""])
     if longest > MAX_LINE:
         raise ConfigError(

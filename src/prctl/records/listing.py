@@ -8,13 +8,18 @@ JSON).
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Any
 
+from prctl.errors import printable
 from prctl.records.liveness import as_read
-from prctl.records.schema import LISTED_KEYS, Meta, RunStatus, optional, parse_meta
+from prctl.records.schema import LISTED_KEYS, MAX_META_BYTES, Meta, RunStatus, optional, parse_meta
 from prctl.records.summary import summary_lines
 from prctl.records.writer import json_ready
+from prctl.regular_file import UnreadableFileError, read_regular
+
+log = logging.getLogger("prctl.records")
 
 
 def run_record(run_dir: Path, meta: Meta) -> dict[str, Any]:
@@ -43,9 +48,18 @@ def outcome(run_dir: Path, meta: Meta, exit_code: int) -> dict[str, Any]:
 
 def read_meta(run_dir: Path) -> Meta | None:
     """A run's `meta.json` as a reader shows it (`interrupted` for a dead `running`), or
-    None when it cannot be read (not a run, or half made)."""
+    None when it cannot be read (not a run, or half made).
+
+    Only a regular file within the record's cap is opened: a FIFO or a link to a device
+    planted in a shared runs directory is skipped (and logged), never waited on or read
+    without end.
+    """
+    path = run_dir / "meta.json"
     try:
-        meta = parse_meta((run_dir / "meta.json").read_text(), LISTED_KEYS)
+        meta = parse_meta(read_regular(path, MAX_META_BYTES).decode(), LISTED_KEYS)
+    except UnreadableFileError as exc:
+        log.warning("skipping %s: %s", printable(str(path)), exc)
+        return None
     except (OSError, ValueError):
         return None
     return as_read(run_dir, meta)

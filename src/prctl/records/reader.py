@@ -19,12 +19,16 @@ from numpy.typing import NDArray
 from prctl.config import RigConfig, load_rig, validate_rig
 from prctl.errors import ConfigError
 from prctl.records.liveness import as_read
-from prctl.records.schema import SAMPLE_COLUMNS, Meta, optional, parse_meta
-from prctl.records.tablefile import read_table_csv
+from prctl.records.schema import MAX_META_BYTES, SAMPLE_COLUMNS, Meta, optional, parse_meta
+from prctl.records.tablefile import parse_table_csv
+from prctl.regular_file import UnreadableFileError, read_regular
 
 FloatArray = NDArray[np.float64]
 
 TABLE_COLUMNS = ("t_s", "theta_rad", "xoa_m", "ao0_v", "ao1_v")
+#: the largest CSV read: the longest run (a 60 s move, a 60 s settle and 10 000 start
+#: samples at 1 ms) writes about 130 000 rows of under 300 bytes, some 40 MB
+MAX_CSV_BYTES = 64 * 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -48,14 +52,25 @@ def _not_a_run(run_dir: Path, what: str) -> ConfigError:
     return ConfigError(f"not a run directory: {what}", source=str(run_dir))
 
 
-def _read_meta(run_dir: Path) -> Meta:
-    path = run_dir / "meta.json"
-    if not path.is_file():
-        raise _not_a_run(run_dir, "no meta.json")
+def _read_file(run_dir: Path, name: str, limit: int) -> str:
+    """A record's file as text: only a regular file of at most `limit` bytes is opened."""
+    path = run_dir / name
     try:
-        return as_read(run_dir, parse_meta(path.read_text()))
+        return read_regular(path, limit).decode()
+    except FileNotFoundError:
+        raise _not_a_run(run_dir, f"no {name}") from None
     except OSError as exc:
-        raise _not_a_run(run_dir, f"meta.json is not readable ({exc.strerror})") from None
+        raise _not_a_run(run_dir, f"{name} is not readable ({exc.strerror})") from None
+    except UnreadableFileError as exc:
+        raise _not_a_run(run_dir, f"{name} {exc}") from None
+    except UnicodeDecodeError:
+        raise _not_a_run(run_dir, f"{name} is not UTF-8 text") from None
+
+
+def _read_meta(run_dir: Path) -> Meta:
+    text = _read_file(run_dir, "meta.json", MAX_META_BYTES)
+    try:
+        return as_read(run_dir, parse_meta(text))
     except ValueError as exc:
         raise _not_a_run(run_dir, str(exc)) from None
 
@@ -69,12 +84,7 @@ def _column(values: list[str]) -> FloatArray | NDArray[np.str_]:
 
 def _read_samples(run_dir: Path) -> tuple[dict[str, FloatArray], dict[str, NDArray[np.str_]]]:
     path = run_dir / "samples.csv"
-    if not path.is_file():
-        raise _not_a_run(run_dir, "no samples.csv")
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise _not_a_run(run_dir, f"samples.csv is not readable text ({exc})") from None
+    text = _read_file(run_dir, "samples.csv", MAX_CSV_BYTES)
     try:
         rows = list(csv.reader(io.StringIO(text, newline="")))
     except csv.Error as exc:
@@ -114,12 +124,10 @@ def _read_samples(run_dir: Path) -> tuple[dict[str, FloatArray], dict[str, NDArr
 
 
 def _read_table(run_dir: Path) -> dict[str, FloatArray]:
-    path = run_dir / "table.csv"
-    if not path.is_file():
-        raise _not_a_run(run_dir, "no table.csv")
+    text = _read_file(run_dir, "table.csv", MAX_CSV_BYTES)
     try:
-        table = read_table_csv(path)
-    except (OSError, ValueError) as exc:
+        table = parse_table_csv(text)
+    except ValueError as exc:
         raise _not_a_run(run_dir, f"table.csv is not readable ({exc})") from None
     missing = [name for name in TABLE_COLUMNS if name not in table]
     if missing:

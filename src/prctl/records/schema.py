@@ -276,6 +276,11 @@ def _nesting(doc: object) -> int:
     return deepest
 
 
+#: the largest `meta.json` read: a final one is its running size (a config snapshot of at
+#: most 64 KiB and the move's settings) plus `FINAL_HEADROOM`, well under this
+MAX_META_BYTES = 1024 * 1024
+
+
 def parse_meta(text: str, required: tuple[str, ...] = REQUIRED_KEYS) -> Meta:
     """The text of a `meta.json` as `Meta`; ValueError, one line, when it is not a record."""
     try:

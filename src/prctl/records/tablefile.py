@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -68,8 +69,13 @@ def write_table_csv(path: Path, table: CommandTable) -> None:
 
 def read_table_csv(path: Path) -> dict[str, NDArray[np.float64]]:
     """The columns of a `table.csv` by name."""
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    header = path.read_text().split("\n", 1)[0].split(",")
+    return parse_table_csv(path.read_text())
+
+
+def parse_table_csv(text: str) -> dict[str, NDArray[np.float64]]:
+    """The columns of a `table.csv`'s text by name."""
+    data = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
+    header = text.split("\n", 1)[0].split(",")
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
