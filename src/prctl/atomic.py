@@ -26,6 +26,10 @@ from prctl.errors import ConfigError
 FILE_MODE = 0o666
 _CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
 _ATTEMPTS = 100
+#: what the hidden name adds to the target's: `.`, `.XXXXXXXX.partial`
+TEMPORARY_EXTRA_BYTES = 18
+#: the longest name a Linux file system takes (NAME_MAX)
+_NAME_MAX = 255
 
 
 def refuse_link(path: Path) -> None:
@@ -45,12 +49,19 @@ def create_exclusive(path: Path, mode: int = FILE_MODE) -> tuple[int, Path]:
     """A new empty hidden file beside `path` (its descriptor, its name), made by us alone."""
     path.parent.mkdir(parents=True, exist_ok=True)
     for _ in range(_ATTEMPTS):
-        partial = path.with_name(f".{path.name}.{secrets.token_hex(4)}.partial")
+        partial = path.with_name(f".{_cut(path.name)}.{secrets.token_hex(4)}.partial")
         try:
             return os.open(partial, _CREATE, mode), partial
         except FileExistsError:
             continue
     raise FileExistsError(f"no free temporary name beside {path}")
+
+
+def _cut(name: str) -> str:
+    """`name` short enough that its hidden temporary name is still a file name."""
+    room = _NAME_MAX - TEMPORARY_EXTRA_BYTES
+    data = os.fsencode(name)
+    return name if len(data) <= room else os.fsdecode(data[:room])
 
 
 def commit(fd: int, partial: Path, path: Path) -> None:

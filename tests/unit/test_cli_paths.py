@@ -5,6 +5,8 @@ leaves no half-written file behind."""
 from __future__ import annotations
 
 import os
+import shlex
+import subprocess
 import sys
 from pathlib import Path
 
@@ -13,6 +15,7 @@ import pytest
 from prctl.cli.app import main
 from tests.synthrun import MakeRun
 from tests.tmpfs import fill, tmpfs
+from tests.unit.cli import one_error_line
 
 LONG = "a" * 300
 HUGE = "a" * 65536
@@ -185,3 +188,55 @@ def test_a_disk_failing_where_no_command_expects_it_is_one_line_and_exit_1(
     assert code == 1
     assert line.startswith("error: No space left on device")
     assert not (tmp_path / "id.toml").exists()
+
+
+def test_a_path_longer_than_the_system_allows_is_refused_before_any_work(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    target = tmp_path.joinpath(*["d" * 200] * 21, "gains.toml")  # every name a legal one
+    code, line = _prctl(monkeypatch, capsys, "tune", "--rig", "prototype", "--write", target)
+    assert code == 2
+    assert line.startswith(f"error: --write: the path '{str(tmp_path)[:20]}")
+    assert "is longer than a path can be (4096 bytes" in line
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("plan", "--rig", "prototype", "--out", "out"),
+        ("tune", "--rig", "prototype", "--write", "g.toml"),
+    ],
+)
+def test_a_relative_path_from_a_deleted_working_directory_is_refused_in_one_line(
+    tmp_path: Path, args: tuple[str, ...]
+) -> None:
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    command = " ".join(shlex.quote(a) for a in (sys.executable, "-m", "prctl", *args))
+    result = subprocess.run(
+        [
+            "sh",
+            "-c",
+            f"cd {shlex.quote(str(gone))} && rmdir {shlex.quote(str(gone))} && exec {command}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert result.returncode == 2, result.stderr
+    option, name = args[-2:]
+    assert one_error_line(result) == (
+        f"error: {option}: the path {name!r} is relative to a working directory that was "
+        "deleted; give an absolute path, or cd to a directory that exists"
+    )
+
+
+def test_a_long_name_still_has_room_for_its_temporary_file(tmp_path: Path) -> None:
+    from tests.unit.cli import prctl
+
+    target = tmp_path / ("g" * (255 - len(".toml")) + ".toml")
+    result = prctl("tune", "--rig", "prototype", "--write", target)
+    assert result.returncode == 0, result.stderr
+    assert [p.name for p in tmp_path.iterdir()] == [target.name]

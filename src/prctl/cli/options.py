@@ -257,6 +257,8 @@ def picture_point(x: str | None, y: str | None, config: RigConfig | str) -> Pict
 
 #: the longest file name a Linux file system takes (NAME_MAX)
 MAX_NAME_BYTES = 255
+#: the longest path the kernel takes (PATH_MAX, its closing NUL included)
+MAX_PATH_BYTES = 4096
 #: errors writing an output that are the machine's fault (exit 1), not the path's (exit 2)
 _FAULT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EFBIG})
 
@@ -264,6 +266,7 @@ _FAULT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EFBIG})
 def _check_path_text(text: str, option: str) -> Path:
     """Refuse a path no file system would take, before anything runs or is written; the
     text is checked, not a `Path`, which reads "" as the current directory."""
+    from prctl.atomic import TEMPORARY_EXTRA_BYTES
     from prctl.errors import ConfigError
     from prctl.units import shown
 
@@ -278,6 +281,23 @@ def _check_path_text(text: str, option: str) -> Path:
                 "give a shorter name",
                 key=option,
             )
+    # the writer's hidden file beside the path (prctl.atomic) must fit too
+    longest = len(text.encode(errors="surrogateescape")) + TEMPORARY_EXTRA_BYTES
+    if longest >= MAX_PATH_BYTES:
+        raise ConfigError(
+            f"the path {shown(text)} is longer than a path can be ({MAX_PATH_BYTES} bytes "
+            "with the writer's temporary name); give a shorter path",
+            key=option,
+        )
+    if not path.is_absolute():
+        try:
+            Path.cwd()
+        except FileNotFoundError:
+            raise ConfigError(
+                f"the path {shown(text)} is relative to a working directory that was "
+                "deleted; give an absolute path, or cd to a directory that exists",
+                key=option,
+            ) from None
     return path
 
 
