@@ -351,3 +351,21 @@ def test_pid_with_the_identified_rig_lands_every_set_point_within_two_counts(
     moves = {target: land(rig, url, target) for target in targets}
     assert not {t: m for t, m in moves.items() if m.stuck}
     assert all(m.worst_counts <= LANDED_COUNTS for m in moves.values()), moves
+
+
+def test_an_experiment_on_a_jammed_plant_exits_1_and_writes_nothing(tmp_path: Path) -> None:
+    jammed = tmp_path / "jammed.toml"  # damping 2 600 times the prototype's: it barely turns
+    jammed.write_text(
+        'description = "jammed"\n'
+        '[theta.motor]\nD = "0.5 ozf*in/(rad/s)"\n'
+        '[xoa.motor]\nD = "0.5 ozf*in/(rad/s)"\n'
+    )
+    result = identify(tmp_path, "prototype", str(jammed), NOISE, "seed=11")
+    assert result.returncode == 1, result.stderr
+    (run_dir,) = (tmp_path / "runs").iterdir()
+    line = one_error_line(result)
+    assert line.startswith(f"error: the experiment ran but its fit is not usable: {run_dir}: ")
+    assert "is not identified" in line and line.endswith("nothing written")
+    assert not (tmp_path / "identified.toml").exists()
+    assert not (run_dir / "identify.json").exists()
+    assert meta(run_dir)["status"] == "completed"

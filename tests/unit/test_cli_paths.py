@@ -185,8 +185,12 @@ def test_a_disk_failing_where_no_command_expects_it_is_one_line_and_exit_1(
         fill(disk)  # no room for the record's identify.json and figures
         args = ("identify", "--rig", "prototype", "--from", run, "--write", tmp_path / "id.toml")
         code, line = _prctl(monkeypatch, capsys, *args)
+        assert not (run / "identify.json").exists()  # not even an empty one
     assert code == 1
-    assert line.startswith("error: No space left on device")
+    assert line == (
+        f"error: cannot write {run / 'figures' / 'identify-theta.png'}: No space left on "
+        "device; free space or fix the disk, then retry"
+    )
     assert not (tmp_path / "id.toml").exists()
 
 

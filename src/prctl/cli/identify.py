@@ -52,6 +52,8 @@ def identify(
 ) -> None:
     """Measure the motors' J, Tc, Ts and D: exit 0 written, 1 stopped, 2 bad input, 130 SIGINT."""
     from prctl.errors import ConfigError
+    from prctl.identify.inputs import check_record
+    from prctl.identify.usable import NotIdentifiedError, UnusableExperimentError
     from prctl.records.reader import load_run
 
     config = options.rig(rig)
@@ -61,12 +63,18 @@ def identify(
     target = options.output_file(write, "--write", ".toml")
     if from_runs:
         records = [load_run(path) for path in from_runs]
-    else:
-        setup = moving.check(
-            config, "the experiment", board, runs_dir, yes, virtual_time, rt_priority, no_rt
-        )
-        records = [_experiment(setup, axes)]
-    _fit_and_write(config, records, axes, target)
+        for record in records:
+            check_record(config, record)
+        _fit_and_write(config, records, axes, target)
+        return
+    setup = moving.check(
+        config, "the experiment", board, runs_dir, yes, virtual_time, rt_priority, no_rt
+    )
+    records = [_experiment(setup, axes)]
+    try:
+        _fit_and_write(config, records, axes, target)
+    except NotIdentifiedError as exc:
+        raise UnusableExperimentError(str(exc)) from None
 
 
 def _experiment(setup: moving.RunSetup, axes: tuple[Axis, ...]) -> RunRecord:
@@ -116,24 +124,20 @@ def _fit_and_write(
     from prctl.atomic import write_text_atomic
     from prctl.identify.figures import fit_figure
     from prctl.identify.fit import fit_axes, with_motor
+    from prctl.identify.inputs import check_pots
     from prctl.identify.report import fits_json, replacements, show_fits
-    from prctl.identify.rigfile import write_rig
+    from prctl.identify.rigfile import RigValuesError, rig_file_text
+    from prctl.identify.usable import NotIdentifiedError, check_fits
     from prctl.identify.windows import fit_keys, fit_plan
     from prctl.tune.gains import gain_replacements, model_gains
 
     plan = fit_plan(records, axes)
+    check_pots(config, plan)
     keys = fit_keys(records)
     typer.echo(f"fitting {', '.join(keys)} of {', '.join(axes)} ...")
     fits: list[AxisFit] = fit_axes(config, plan, keys)
     show_fits(fits, Console())
-    for record in records:
-        figures = record.path / "figures"
-        for fit in fits:
-            png = fit_figure(config, fit, figures / f"identify-{fit.axis}.png")
-            typer.echo(f"figure: {png}")
-        write_text_atomic(
-            record.path / "identify.json", json.dumps(fits_json(fits), indent=2) + "\n"
-        )
+    check_fits(fits)
     header = [
         f"{write.name}: {config.name} with motor values identified by `prctl identify`",
         f"on {datetime.now().astimezone().isoformat(timespec='seconds')} from:",
@@ -150,7 +154,29 @@ def _fit_and_write(
         model_gains(identified), "from the identified model (prctl tune)"
     )
     try:
-        write_rig(config, written, header, write)
+        text, _ = rig_file_text(config, written, header, write)
+    except RigValuesError as exc:
+        # the file was never the problem: the values fitted make a rig the config refuses
+        raise NotIdentifiedError(
+            f"the rig identified and tuned from this fit is out of the config's bounds "
+            f"({str(exc).removeprefix(f'{write}: ')}); nothing written",
+            source=", ".join(str(record.path) for record in records),
+        ) from None
+    for record in records:
+        for fit in fits:
+            png = record.path / "figures" / f"identify-{fit.axis}.png"
+            try:
+                fit_figure(config, fit, png)
+            except OSError as exc:
+                raise options.write_error(exc, png, "--from") from None
+            typer.echo(f"figure: {png}")
+        report = record.path / "identify.json"
+        try:
+            write_text_atomic(report, json.dumps(fits_json(fits), indent=2) + "\n")
+        except OSError as exc:
+            raise options.write_error(exc, report, "--from") from None
+    try:
+        write_text_atomic(write, text)
     except OSError as exc:
         raise options.write_error(exc, write, "--write") from None
     typer.echo(f"rig written: {write}")

@@ -95,11 +95,28 @@ def replace_keys(text: str, replacements: Mapping[str, Replacement]) -> str:
     return "\n".join(lines) + "\n"
 
 
+class RigValuesError(ConfigError):
+    """The values to write make a rig the config refuses (one out of its bounds)."""
+
+
 def write_rig(
     rig: RigConfig, replacements: Mapping[str, Replacement], header: Sequence[str], path: Path
 ) -> RigConfig:
     """Write the rig's file with `replacements` and a `header` comment; returns the rig it
     loads as. Refuses (ConfigError) a rig that was not read from one file."""
+    text, written = rig_file_text(rig, replacements, header, path)
+    write_text_atomic(path, text)
+    return written
+
+
+def rig_file_text(
+    rig: RigConfig, replacements: Mapping[str, Replacement], header: Sequence[str], path: Path
+) -> tuple[str, RigConfig]:
+    """The text `write_rig` writes as `path`, and the rig it loads as; nothing is written.
+
+    `RigValuesError` if the config refuses the values, `ConfigError` if the rig was not
+    read from one file.
+    """
     source = Path(rig.source)
     if not source.is_file():
         raise ConfigError(
@@ -109,6 +126,8 @@ def write_rig(
         )
     body = replace_keys(source.read_text(), replacements)
     text = "".join(f"# {line}\n" if line else "#\n" for line in header) + body
-    written = validate_rig(tomllib.loads(text), str(path))
-    write_text_atomic(path, text)
-    return written
+    try:
+        written = validate_rig(tomllib.loads(text), str(path))
+    except ConfigError as exc:
+        raise RigValuesError(str(exc).removeprefix(f"{path}: "), source=str(path)) from None
+    return text, written
