@@ -46,7 +46,7 @@ def test_a_disk_filled_mid_move_ends_the_record_failed_and_final(
         assert m["final"] is not None  # from the rows kept in memory
         assert f"failed: {m['reason']}" in out
         assert "outputs zeroed: yes" in out
-        assert not (run_dir / ".meta.json.final").exists()  # the reservation used up
+        assert not list(run_dir.glob(".meta.json.*.partial"))  # the reservation used up
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the last row may be cut mid-write
             record = load_run(run_dir)

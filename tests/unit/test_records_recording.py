@@ -89,10 +89,15 @@ def on_disk(run_dir: Path) -> dict[str, Any]:
     return meta
 
 
+def reservations(run_dir: Path) -> list[Path]:
+    """The final meta.json's reserved space: a hidden file of a name made afresh."""
+    return sorted(run_dir.glob(".meta.json.*.partial"))
+
+
 def assert_final(run_dir: Path) -> dict[str, Any]:
     """The record is over: lock free, reservation used, meta.json not `running`."""
     assert not is_held(run_dir)
-    assert not (run_dir / ".meta.json.final").exists()
+    assert reservations(run_dir) == []
     meta = on_disk(run_dir)
     assert meta["status"] != "running" and meta["times"]["ended"] is not None
     return meta
@@ -110,7 +115,8 @@ def test_a_record_is_running_and_locked_until_finished_then_final_and_whole(
         assert run_dir.parent == tmp_path and is_held(run_dir)
         assert on_disk(run_dir)["status"] == "running"
         assert as_read(run_dir, record.meta)["status"] is RunStatus.RUNNING
-        assert (run_dir / ".meta.json.final").is_file() and (run_dir / "table.csv").is_file()
+        assert len(reservations(run_dir)) == 1 and reservations(run_dir)[0].is_file()
+        assert (run_dir / "table.csv").is_file()
         add_rows(record, ROWS)
         assert record.end_rows() == []
         done = record.finish(ended(record, RunStatus.COMPLETED))

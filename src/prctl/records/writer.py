@@ -20,7 +20,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from prctl.atomic import fsync_dir
+from prctl.atomic import commit, create_exclusive
 from prctl.errors import ConfigError
 from prctl.records.buffer import SampleBuffer
 from prctl.records.schema import COLUMNS, PHASES, Column
@@ -130,8 +130,7 @@ class ReservedJson:
 
     def __init__(self, path: Path, size: int) -> None:
         self.path = path
-        self._tmp = path.with_name(f".{path.name}.final")
-        self._fd = os.open(self._tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        self._fd, self._tmp = create_exclusive(path, 0o644)
         try:
             os.posix_fallocate(self._fd, 0, size)
             os.fsync(self._fd)
@@ -148,11 +147,9 @@ class ReservedJson:
             while written < len(data):
                 written += os.pwrite(self._fd, data[written:], written)
             os.ftruncate(self._fd, len(data))
-            os.fsync(self._fd)
+            commit(self._fd, self._tmp, self.path)
         finally:
             os.close(self._fd)
-        self._tmp.replace(self.path)
-        fsync_dir(self.path.parent)
 
     def discard(self) -> None:
         """Give the space back unused (a record that never started)."""
@@ -180,7 +177,9 @@ class SampleWriter:
         self.written = 0
         self.error: str | None = None
         self._stop = threading.Event()
-        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
+        # A new file in the new run directory: exclusive, so nothing planted is opened.
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_APPEND | os.O_CLOEXEC
+        self._fd = os.open(path, flags, 0o644)
         self._append(",".join(COLUMNS) + "\n")
         self._thread = threading.Thread(target=self._run, name="prctl-samples", daemon=True)
 
