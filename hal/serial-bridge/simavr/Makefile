@@ -1,0 +1,38 @@
+# The serial bridge's firmware on a simulated ATmega328P (simavr): README.md.
+#
+#   make            build/serial-bridge-sim, the simulated board, and the firmware it runs
+#                   (../firmware/build/serial-bridge.elf)
+#   make program    the simulated board alone
+#
+# Debian: apt-get install simavr libsimavr-dev libelf-dev (and gcc-avr avr-libc for the
+# firmware). Only libsimavr: its parts library wants OpenGL, and its uart_pty is not used.
+
+BUILD       ?= build
+FIRMWARE    ?= ../firmware
+CC          ?= cc
+PKG_CONFIG  ?= pkg-config
+
+SIMAVR_CFLAGS := $(shell $(PKG_CONFIG) --cflags simavr 2>/dev/null || echo -I/usr/include/simavr)
+SIMAVR_LIBS   := $(shell $(PKG_CONFIG) --libs simavr 2>/dev/null || echo -lsimavr) -lelf -lutil
+CFLAGS        := -std=gnu99 -O2 -Wall -Wextra -Werror $(SIMAVR_CFLAGS)
+
+BIN := $(BUILD)/serial-bridge-sim
+SRC := board.c mcp4922.c
+
+.PHONY: all program firmware clean
+
+all: program firmware
+
+program: $(BIN)
+
+$(BIN): $(SRC) mcp4922.h | $(BUILD)
+	$(CC) $(CFLAGS) -o $@ $(SRC) $(SIMAVR_LIBS)
+
+firmware:
+	$(MAKE) -s -C $(FIRMWARE) all
+
+$(BUILD):
+	mkdir -p $@
+
+clean:
+	rm -rf $(BUILD)
