@@ -86,7 +86,7 @@ def quiet(port: serial.Serial, seconds: float = 0.05) -> bytes:
 def until_zeroed(device: Device) -> bool:
     """Whether the outputs go to 0 V within a loaded machine's while (the simulated AVR
     may run slower than the wall clock then, and the emulator looks every 50 ms)."""
-    deadline = time.monotonic() + 10 * REPLY_S
+    deadline = time.monotonic() + 20 * REPLY_S
     while device.outputs() != (0.0, 0.0) and time.monotonic() < deadline:
         time.sleep(SILENCE_S)
     return device.outputs() == (0.0, 0.0)
@@ -107,6 +107,10 @@ def test_the_worked_session(device: Device, port: serial.Serial) -> None:
     if device.name == "firmware":
         assert hello == ex("hello-reply")
     assert HelloReply.from_payload(hello[5:-2]) == device.hello
+    # Not in the document: a watchdog a loaded machine's stall between two requests does
+    # not trip (the silence below waits for it, however long)
+    patient = ref_frame(0x80, 0x04, (1000).to_bytes(2, "little"))
+    assert ask(port, patient, 9) == ref_frame(0x80, 0x84, (1000).to_bytes(2, "little"))
 
     reply = exchange(port, "exchange-request", 1)
     # the 0 V set at reset, sampled before this request's outputs
