@@ -1,7 +1,7 @@
 # prctl serial bridge firmware: ATmega328P at 16 MHz (Arduino Uno / Nano).
 #
 #   make                 build/serial-bridge.elf and build/serial-bridge.hex
-#   make size            flash and RAM use (avr-size)
+#   make size            flash and RAM use, and the margin left (avr-size)
 #   make host-test       build protocol.c + device.c for this PC with $(HOSTCC), self-test
 #   make flash           program the board with avrdude (not run by any test):
 #                          Uno, through its bootloader:   make flash PORT=/dev/ttyACM0
@@ -61,8 +61,17 @@ $(HEX): $(ELF)
 $(BUILD):
 	mkdir -p $@
 
+# The ATmega328P's 32 KiB of flash less the Uno's 512-byte bootloader, and its 2 KiB of
+# RAM, of which what the static data leaves is the stack's.
+FLASH_BYTES  ?= 32256
+RAM_BYTES    ?= 2048
+
 size: $(ELF)
-	$(AVR_SIZE) --format=avr --mcu=$(MCU) $(ELF)
+	@$(AVR_SIZE) -A $(ELF) | awk -v flash=$(FLASH_BYTES) -v ram=$(RAM_BYTES) ' \
+	    $$1 == ".text" || $$1 == ".data" { f += $$2 } \
+	    $$1 == ".data" || $$1 == ".bss" || $$1 == ".noinit" { r += $$2 } \
+	    END { printf "flash %d of %d bytes, %d left (%.0f %%)\n", f, flash, flash - f, 100 * (flash - f) / flash; \
+	          printf "RAM %d of %d bytes static, %d left for the stack (%.0f %%)\n", r, ram, ram - r, 100 * (ram - r) / ram }'
 
 flash: $(HEX)
 	$(AVRDUDE) -p m328p -c $(PROGRAMMER) -P $(PORT) -b $(AVRDUDE_BAUD) -U flash:w:$(HEX):i

@@ -6,11 +6,49 @@
 /* C99 has no static_assert: a negative array size stops the build instead. */
 typedef char device_id_fits_hello[(sizeof DEVICE_ID - 1u) <= 32u ? 1 : -1];
 
+/* A reply goes out as it is made, its CRC computed on the way (the bytes proto_encode_frame
+ * would make): the header leaves while the A/D converts, so that the wire, not the
+ * device, sets the exchange's time (PROTOCOL.md, Link). */
+typedef struct {
+    uint16_t crc;
+} reply_t;
+
+static void reply_put(reply_t *r, const uint8_t *data, uint8_t len)
+{
+    uint8_t i;
+    hw_tx(data, len); /* on the wire while the CRC takes them in */
+    for (i = 0; i < len; i++) {
+        r->crc = proto_crc_step(r->crc, data[i]);
+    }
+}
+
+static void reply_begin(reply_t *r, uint8_t seq, uint8_t type, uint8_t len)
+{
+    uint8_t h[PROTO_HEADER_LEN];
+    h[0] = PROTO_SYNC0;
+    h[1] = PROTO_SYNC1;
+    h[2] = len;
+    h[3] = seq;
+    h[4] = type;
+    hw_tx(h, PROTO_CRC_START);
+    r->crc = 0xFFFFu;
+    reply_put(r, h + PROTO_CRC_START, PROTO_HEADER_LEN - PROTO_CRC_START);
+}
+
+static void reply_end(const reply_t *r)
+{
+    uint8_t c[PROTO_CRC_LEN];
+    c[0] = (uint8_t)(r->crc >> 8);
+    c[1] = (uint8_t)(r->crc & 0xFFu);
+    hw_tx(c, PROTO_CRC_LEN);
+}
+
 static void send(uint8_t seq, uint8_t type, const uint8_t *payload, uint8_t len)
 {
-    uint8_t frame[PROTO_MAX_FRAME];
-    uint8_t n = proto_encode_frame(frame, seq, type, payload, len);
-    hw_tx(frame, n);
+    reply_t r;
+    reply_begin(&r, seq, type, len);
+    reply_put(&r, payload, len);
+    reply_end(&r);
 }
 
 static void send_error(uint8_t seq, uint8_t code, uint8_t request_type)
@@ -74,11 +112,17 @@ static uint8_t handle(device_t *d, const proto_frame_t *f)
     case MSG_EXCHANGE: {
         uint16_t code[DEVICE_AO_CHANNELS];
         uint8_t status = 0;
-        uint32_t t;
+        uint8_t tail[5];
+        reply_t r;
         if (f->len != 2u * DEVICE_AO_CHANNELS) {
             send_error(f->seq, ERR_BAD_LENGTH, f->type);
             return 0;
         }
+        /* Sample before writing: the reply is the world as the request found it, so
+         * the loop-back inputs never catch the outputs mid-step. The conversions start
+         * first; the rest is done while they run, and each code leaves once converted. */
+        proto_put_u32(tail, hw_micros());
+        hw_adc_start();
         for (i = 0; i < DEVICE_AO_CHANNELS; i++) {
             code[i] = proto_get_u16(f->payload + 2u * i);
             if (code[i] > DEVICE_AO_FULL_CODE) {
@@ -86,18 +130,17 @@ static uint8_t handle(device_t *d, const proto_frame_t *f)
                 status |= STATUS_OUTPUT_CLAMPED;
             }
         }
-        /* Sample before writing: the reply is the world as the request found it, so
-         * the loop-back inputs never catch the outputs mid-step. */
-        t = hw_micros();
+        tail[4] = (uint8_t)(status | take_status(d));
+        reply_begin(&r, f->seq, MSG_EXCHANGE | MSG_REPLY_BIT,
+                    (uint8_t)(2u * DEVICE_AI_CHANNELS + sizeof tail));
         for (i = 0; i < DEVICE_AI_CHANNELS; i++) {
-            proto_put_u16(p + 2u * i, hw_adc_read(i));
+            proto_put_u16(p, hw_adc_read(i));
+            reply_put(&r, p, 2);
         }
         hw_dac_write(code[0], code[1]);
         d->armed = 1;
-        status |= take_status(d);
-        proto_put_u32(p + 2u * DEVICE_AI_CHANNELS, t);
-        p[2u * DEVICE_AI_CHANNELS + 4u] = status;
-        send(f->seq, MSG_EXCHANGE | MSG_REPLY_BIT, p, (uint8_t)(2u * DEVICE_AI_CHANNELS + 5u));
+        reply_put(&r, tail, sizeof tail);
+        reply_end(&r);
         return 1;
     }
     case MSG_ZERO:
@@ -167,8 +210,10 @@ void device_init(device_t *d, uint32_t now_ms)
 void device_rx(device_t *d, uint8_t byte, uint32_t now_ms)
 {
     d->last_rx_ms = now_ms;
-    proto_dec_push(&d->dec, byte);
-    drain(d, now_ms);
+    /* Most bytes only continue a frame: nothing to drain. */
+    if (proto_dec_push(&d->dec, byte)) {
+        drain(d, now_ms);
+    }
 }
 
 void device_poll(device_t *d, uint32_t now_ms)

@@ -34,12 +34,12 @@
 
 /* Supplied by the platform. */
 void hw_dac_write(uint16_t ao0, uint16_t ao1); /* both outputs change together */
-uint16_t hw_adc_read(uint8_t channel);
+void hw_adc_start(void);               /* channel 0's conversion, for the reads to follow */
+uint16_t hw_adc_read(uint8_t channel); /* after hw_adc_start, in order 0, 1, ... */
 uint32_t hw_micros(void);
 void hw_tx(const uint8_t *data, uint8_t len);
 
 typedef struct {
-    proto_decoder_t dec;
     uint32_t last_rx_ms;
     uint32_t last_accept_ms;
     uint32_t discarded_reported;
@@ -47,6 +47,7 @@ typedef struct {
     uint8_t armed;   /* outputs are the host's, so the watchdog guards them */
     uint8_t latched; /* status bits not yet reported */
     uint8_t crc_error_due;
+    proto_decoder_t dec; /* last: its hot fields stay within the AVR's short reach */
 } device_t;
 
 /* Writes 0 V to both outputs first thing. */

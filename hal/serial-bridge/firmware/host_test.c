@@ -33,6 +33,10 @@ void hw_dac_write(uint16_t ao0, uint16_t ao1)
     }
 }
 
+void hw_adc_start(void)
+{
+}
+
 uint16_t hw_adc_read(uint8_t channel)
 {
     return stub_adc[channel % DEVICE_AI_CHANNELS];

@@ -32,8 +32,14 @@
 #define MCP4922_B 0xB000u
 
 #define RX_SIZE 128u /* power of two: 1.28 ms of bytes at 1 Mbaud */
+/* Power of two, for a reply in the making (PROTOCOL.md's longest is 35 bytes): hw_tx
+ * returns at once and the UART's interrupt sends, so the A/D converts meanwhile. */
+#define TX_SIZE 64u
 
 static volatile uint8_t rx_buf[RX_SIZE];
+static volatile uint8_t tx_buf[TX_SIZE];
+static volatile uint8_t tx_head;
+static volatile uint8_t tx_tail;
 static volatile uint8_t rx_head;
 static volatile uint8_t rx_tail;
 static volatile uint8_t rx_lost;
@@ -65,6 +71,17 @@ ISR(USART_RX_vect)
     }
     rx_buf[rx_head] = c;
     rx_head = next;
+}
+
+ISR(USART_UDRE_vect)
+{
+    uint8_t t = tx_tail;
+    if (t == tx_head) {
+        UCSR0B &= (uint8_t)~_BV(UDRIE0); /* all sent */
+        return;
+    }
+    UDR0 = tx_buf[t];
+    tx_tail = (uint8_t)((t + 1u) & (TX_SIZE - 1u));
 }
 
 ISR(TIMER1_COMPA_vect)
@@ -124,25 +141,46 @@ void hw_dac_write(uint16_t ao0, uint16_t ao1)
     PORTB |= _BV(PIN_LDAC);
 }
 
-uint16_t hw_adc_read(uint8_t channel)
+static void adc_start(uint8_t channel)
 {
     /* REFS1:0 = 00, the external AREF: selecting AVcc with a reference on AREF would
      * short the two. */
     ADMUX = (uint8_t)(channel & 0x07u);
     ADCSRA |= _BV(ADSC);
+}
+
+void hw_adc_start(void)
+{
+    adc_start(0);
+}
+
+uint16_t hw_adc_read(uint8_t channel)
+{
+    uint16_t code;
     while (ADCSRA & _BV(ADSC)) {
     }
-    return ADC;
+    code = ADC;
+    /* The next channel's conversion starts as soon as this one ends, before the result
+     * is even handled: four take 4 x 104 us, not that plus the work between them. */
+    if (channel + 1u < DEVICE_AI_CHANNELS) {
+        adc_start((uint8_t)(channel + 1u));
+    }
+    return code;
 }
 
 void hw_tx(const uint8_t *data, uint8_t len)
 {
     uint8_t i;
     for (i = 0; i < len; i++) {
-        while (!(UCSR0A & _BV(UDRE0))) {
+        uint8_t head = tx_head;
+        uint8_t next = (uint8_t)((head + 1u) & (TX_SIZE - 1u));
+        while (next == tx_tail) {
+            /* full: the interrupt makes room */
         }
-        UDR0 = data[i];
+        tx_buf[head] = data[i];
+        tx_head = next;
     }
+    UCSR0B |= _BV(UDRIE0);
 }
 
 static void hw_init(void)
@@ -153,18 +191,21 @@ static void hw_init(void)
     SPCR = _BV(SPE) | _BV(MSTR); /* mode 0, MSB first */
     SPSR = _BV(SPI2X);           /* F_CPU / 2 = 8 MHz; the MCP4922 takes 20 */
 
+    /* Timer1 CTC at F_CPU / 8 = 2 MHz, TOP 1999: one compare per millisecond. Started
+     * before the A/D's first conversion, so that the device's clock counts from reset. */
+    TCCR1A = 0;
+    TCCR1B = _BV(WGM12) | _BV(CS11);
+    OCR1A = 1999u;
+    TIMSK1 = _BV(OCIE1A);
+
     /* ADC clock F_CPU / 128 = 125 kHz, inside the 50..200 kHz for full 10-bit accuracy:
      * 104 us a conversion. */
     DIDR0 = 0x0Fu; /* no digital input buffers on ADC0..3: less noise, no leakage */
     ADMUX = 0;
     ADCSRA = _BV(ADEN) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);
-    (void)hw_adc_read(0); /* the first conversion after ADEN takes 25 cycles */
-
-    /* Timer1 CTC at F_CPU / 8 = 2 MHz, TOP 1999: one compare per millisecond. */
-    TCCR1A = 0;
-    TCCR1B = _BV(WGM12) | _BV(CS11);
-    OCR1A = 1999u;
-    TIMSK1 = _BV(OCIE1A);
+    adc_start(0); /* the first conversion after ADEN takes 25 ADC cycles: not in a reply */
+    while (ADCSRA & _BV(ADSC)) {
+    }
 
     UBRR0H = UBRRH_VALUE;
     UBRR0L = UBRRL_VALUE;
@@ -180,6 +221,7 @@ static void hw_init(void)
 int main(void)
 {
     static device_t dev;
+    uint32_t polled = 0;
 
     hw_init();
     device_init(&dev, 0);
@@ -191,26 +233,25 @@ int main(void)
     wdt_enable(WDTO_30MS);
 
     for (;;) {
-        uint32_t now;
-        uint8_t lost;
         /* Bounded, so that a flood of garbage cannot keep device_poll, and with it the
          * output watchdog, from running. */
         uint8_t budget = 32;
+        uint32_t now = ms_now();
         wdt_reset();
-        now = ms_now();
         while (budget-- && rx_tail != rx_head) {
             uint8_t c = rx_buf[rx_tail];
             rx_tail = (uint8_t)((rx_tail + 1u) & (RX_SIZE - 1u));
             device_rx(&dev, c, now);
         }
-        ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-        {
-            lost = rx_lost;
-            rx_lost = 0;
-        }
-        if (lost) {
+        if (rx_lost) {
+            rx_lost = 0; /* one report stands for any lost meanwhile */
             device_rx_lost(&dev);
         }
-        device_poll(&dev, now);
+        /* Its timeouts count whole ticks: once a tick is enough, and a turn of this loop
+         * stays short enough to keep up with bytes 10 us apart. */
+        if (now != polled) {
+            polled = now;
+            device_poll(&dev, now);
+        }
     }
 }

@@ -12,12 +12,23 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#ifdef __AVR__
+#include <avr/pgmspace.h>
+/* Constant tables stay in flash: RAM is 2 KiB. */
+#define PROTO_FLASH PROGMEM
+#define PROTO_FLASH_U16(p) pgm_read_word(p)
+#else
+#define PROTO_FLASH
+#define PROTO_FLASH_U16(p) (*(p))
+#endif
+
 #define PROTO_VERSION 1u
 #define PROTO_SYNC0 0xA5u
 #define PROTO_SYNC1 0x5Au
 #define PROTO_HEADER_LEN 5u /* sync x2, length, sequence, type */
 #define PROTO_CRC_LEN 2u
 #define PROTO_OVERHEAD (PROTO_HEADER_LEN + PROTO_CRC_LEN)
+#define PROTO_CRC_START 2u /* the CRC covers length, seq, type and payload */
 #define PROTO_MAX_PAYLOAD 64u
 #define PROTO_MAX_FRAME (PROTO_OVERHEAD + PROTO_MAX_PAYLOAD)
 #define PROTO_DEFAULT_WATCHDOG_MS 50u
@@ -41,7 +52,17 @@ enum {
     STATUS_RX_DISCARDED = 0x04
 };
 
-uint16_t proto_crc16_update(uint16_t crc, uint8_t byte);
+/* CRC-16/CCITT-FALSE a byte at a time from a 256-entry table in flash (512 bytes of the
+ * 32 KiB): 23 cycles a byte on the AVR against 63 for the table-less shift-and-xor form
+ * (the AVR shifts a 16-bit word one bit per instruction), and the CRC runs on every
+ * byte received and sent. Inline: it is a handful of instructions. */
+extern const uint16_t proto_crc_table[256] PROTO_FLASH;
+
+static inline uint16_t proto_crc_step(uint16_t crc, uint8_t byte)
+{
+    return (uint16_t)((crc << 8) ^ PROTO_FLASH_U16(&proto_crc_table[(uint8_t)((crc >> 8) ^ byte)]));
+}
+
 uint16_t proto_crc16(const uint8_t *data, size_t len);
 
 /* Writes len + PROTO_OVERHEAD bytes to out; returns that count, or 0 if len is too long. */
@@ -69,19 +90,56 @@ typedef struct {
 typedef enum { PROTO_EV_NONE = 0, PROTO_EV_FRAME, PROTO_EV_BAD_CRC } proto_event_t;
 
 typedef struct {
+    /* The fields every byte touches come first: the AVR reaches the first 64 bytes of a
+     * struct in one instruction. */
+    uint8_t n;
+    uint8_t consume;
+    uint8_t settled; /* buf holds a frame's beginning, or nothing: push checks one byte */
+    uint8_t crc_end; /* crc covers buf[PROTO_CRC_START .. crc_end - 1] */
+    uint16_t crc;    /* computed as the bytes arrive, not all at the frame's end */
+    uint8_t stalled;
+    uint8_t max_payload;
     /* One frame is enough: a false candidate holds at most PROTO_MAX_FRAME bytes, and a
      * real frame it swallowed lies inside them. */
     uint8_t buf[PROTO_MAX_FRAME];
-    uint8_t n;
-    uint8_t consume;
-    uint8_t stalled;
-    uint8_t max_payload;
     proto_stats_t stats;
 } proto_decoder_t;
 
 void proto_dec_init(proto_decoder_t *d, uint8_t max_payload);
-/* After each push, call proto_dec_next until it returns PROTO_EV_NONE. */
-void proto_dec_push(proto_decoder_t *d, uint8_t byte);
+/* The slow path of proto_dec_push. */
+uint8_t proto_dec_push_held(proto_decoder_t *d, uint8_t byte);
+
+/* Returns 0 if proto_dec_next would return PROTO_EV_NONE without changing anything (the
+ * byte continues a frame's beginning); otherwise call proto_dec_next until it does.
+ * Inline: it runs for every byte received, 10 us apart at 1 Mbaud. */
+static inline uint8_t proto_dec_push(proto_decoder_t *d, uint8_t byte)
+{
+    uint8_t n = d->n;
+    uint8_t need;
+    /* The bytes held begin a frame (proto_dec_next left them so), fewer than it needs,
+     * so the new one fits: only it needs looking at. The rest is proto_dec_next's. */
+    if (!d->settled) {
+        return proto_dec_push_held(d, byte);
+    }
+    d->buf[n++] = byte;
+    d->n = n;
+    if (n == 1) {
+        return byte != PROTO_SYNC0;
+    }
+    if (n == 2) {
+        return byte != PROTO_SYNC1;
+    }
+    if (n == 3 && byte > d->max_payload) {
+        return 1;
+    }
+    need = (uint8_t)(d->buf[2] + PROTO_OVERHEAD);
+    if (n <= need - PROTO_CRC_LEN) {
+        d->crc = proto_crc_step(d->crc, byte);
+        d->crc_end = n;
+    }
+    return n >= need;
+}
+
 /* PROTO_EV_FRAME fills *out; PROTO_EV_BAD_CRC fills out->seq/type (untrusted), len 0. */
 proto_event_t proto_dec_next(proto_decoder_t *d, proto_frame_t *out);
 /* The inter-byte timeout expired: what is held back is garbage; drain with next(). */

@@ -3,6 +3,7 @@
 #   make            build/serial-bridge-sim, the simulated board, and the firmware it runs
 #                   (../firmware/build/serial-bridge.elf)
 #   make program    the simulated board alone
+#   make bench      build/bench.elf: the firmware's portable code between cycle marks
 #
 # Debian: apt-get install simavr libsimavr-dev libelf-dev (and gcc-avr avr-libc for the
 # firmware). Only libsimavr: its parts library wants OpenGL, and its uart_pty is not used.
@@ -19,7 +20,7 @@ CFLAGS        := -std=gnu99 -O2 -Wall -Wextra -Werror $(SIMAVR_CFLAGS)
 BIN := $(BUILD)/serial-bridge-sim
 SRC := board.c mcp4922.c
 
-.PHONY: all program firmware clean
+.PHONY: all program firmware bench clean
 
 all: program firmware
 
@@ -27,6 +28,17 @@ program: $(BIN)
 
 $(BIN): $(SRC) mcp4922.h | $(BUILD)
 	$(CC) $(CFLAGS) -o $@ $(SRC) $(SIMAVR_LIBS)
+
+AVR_CC      ?= avr-gcc
+# As the firmware's Makefile builds it.
+AVR_CFLAGS  := -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu99 -Wall -Wextra -Werror \
+               -ffunction-sections -fdata-sections -Wl,--gc-sections -I$(FIRMWARE)
+BENCH       := $(BUILD)/bench.elf
+
+bench: $(BENCH)
+
+$(BENCH): bench.c $(FIRMWARE)/protocol.c $(FIRMWARE)/device.c $(wildcard $(FIRMWARE)/*.h) | $(BUILD)
+	$(AVR_CC) $(AVR_CFLAGS) -o $@ bench.c $(FIRMWARE)/protocol.c $(FIRMWARE)/device.c
 
 firmware:
 	$(MAKE) -s -C $(FIRMWARE) all
