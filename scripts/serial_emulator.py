@@ -44,8 +44,8 @@ def _stop(_signum: int, _frame: FrameType | None) -> None:
     raise KeyboardInterrupt
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def add_rig_arguments(parser: argparse.ArgumentParser) -> None:
+    """The rig and the simulated board behind a device's converters."""
     parser.add_argument("--rig", required=True, help="a shipped rig name or a rig TOML path")
     parser.add_argument("--plant", help="a plant overlay (configs/plants/ name or a path)")
     parser.add_argument(
@@ -53,10 +53,20 @@ def main() -> int:
         default="sim://",
         help="the simulated board behind the converters, e.g. sim://?noise=0.001&seed=2",
     )
-    args = parser.parse_args()
-    sim_url = args.sim
+
+
+def sim_url_of(args: argparse.Namespace) -> str:
+    url: str = args.sim
     if args.plant:
-        sim_url += ("&" if "?" in sim_url else "?") + f"plant={args.plant}"
+        url += ("&" if "?" in url else "?") + f"plant={args.plant}"
+    return url
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    add_rig_arguments(parser)
+    args = parser.parse_args()
+    sim_url = sim_url_of(args)
     try:
         emulator = SerialEmulator(load_rig(args.rig), MonotonicClock(), sim_url)
     except PrctlError as exc:

@@ -24,6 +24,7 @@ from types import FrameType
 from prctl.boards.serial.simavr import SimulatedBridge
 from prctl.config import load_rig
 from prctl.errors import PrctlError
+from serial_emulator import add_rig_arguments, sim_url_of
 
 SIMAVR = Path(__file__).resolve().parents[1] / "hal" / "serial-bridge" / "simavr"
 PROGRAM = SIMAVR / "build" / "serial-bridge-sim"
@@ -36,15 +37,11 @@ def _stop(_signum: int, _frame: FrameType | None) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--rig", required=True, help="a shipped rig name or a rig TOML path")
-    parser.add_argument("--plant", help="a plant overlay (configs/plants/ name or a path)")
-    parser.add_argument("--sim", default="sim://", help="the simulated board behind the converters")
+    add_rig_arguments(parser)
     parser.add_argument("--log", type=Path, help="the D/A log (default: a new temporary file)")
     parser.add_argument("--trace", action="store_true", help="log every UART byte too")
     args = parser.parse_args()
-    sim_url = args.sim
-    if args.plant:
-        sim_url += ("&" if "?" in sim_url else "?") + f"plant={args.plant}"
+    sim_url = sim_url_of(args)
     make = subprocess.run(["make", "-s", "-C", str(SIMAVR)], capture_output=True, text=True)
     if make.returncode != 0:
         print(f"error: building {SIMAVR} failed (see its README.md):", file=sys.stderr)

@@ -41,6 +41,7 @@ from tests.protocol.serial_examples import (
     flip_bit,
     only_frame,
 )
+from tests.protocol.simavr_board import make
 
 # ---------------------------------------------------------------------------------
 # The firmware, compiled for this machine
@@ -57,16 +58,7 @@ def host_test(tmp_path_factory: pytest.TempPathFactory) -> Path:
         if shutil.which(tool) is None:
             pytest.fail(f"{tool} is not installed; it is needed to check the firmware")
     out = tmp_path_factory.mktemp("host-test")
-    run = subprocess.run(
-        ["make", "-C", str(FIRMWARE), "--no-print-directory", "host-test", f"HOST_BUILD={out}"],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=300,
-    )
-    if run.returncode != 0:
-        pytest.fail(f"make host-test failed:\n{run.stdout}\n{run.stderr}")
-    assert "selftest: ok" in run.stdout
+    assert "selftest: ok" in make(FIRMWARE, "host-test", f"HOST_BUILD={out}")
     return out / "host_test"
 
 

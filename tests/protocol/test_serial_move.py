@@ -13,9 +13,6 @@ rather than equal.
 
 from __future__ import annotations
 
-import select
-import subprocess
-import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -29,6 +26,7 @@ from prctl.clock import VirtualClock
 from prctl.config import load_rig
 from prctl.records.schema import ErrorMeta
 from prctl.runner import MoveOptions, RunResult, Target, run_move
+from tests.protocol.pty_script import pty_script
 from tests.sim.runs import INCH, meta, run_cli, samples
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "serial_emulator.py"
@@ -83,26 +81,8 @@ def test_a_move_over_the_emulator_in_virtual_time(tmp_path: Path) -> None:
 @contextmanager
 def emulator_process(tmp: Path) -> Iterator[str]:
     """The script as an operator starts it; its pty path. It must end cleanly on SIGTERM."""
-    log = tmp / "emulator.err"
-    with log.open("w") as stderr:
-        process = subprocess.Popen(
-            [sys.executable, str(SCRIPT), "--rig", "prototype"],
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=stderr,
-            text=True,
-        )
-        assert process.stdout is not None
-        try:
-            ready, _, _ = select.select([process.stdout], [], [], 60)
-            path = process.stdout.readline().strip() if ready else ""
-            assert path.startswith("/dev/"), log.read_text()
-            yield path
-        finally:
-            process.terminate()
-            process.wait(timeout=10)
-            process.stdout.close()
-    assert process.returncode == 0, log.read_text()
+    with pty_script(SCRIPT, ["--rig", "prototype"], tmp / "emulator.err", 60) as path:
+        yield path
 
 
 def test_prctl_run_over_the_emulator_script_in_real_time(tmp_path: Path, patient_rig: str) -> None:

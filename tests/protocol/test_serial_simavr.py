@@ -8,10 +8,8 @@ on sim://, the firmware closing the loop with the simulator's physics.
 
 from __future__ import annotations
 
-import select
 import signal
 import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -25,6 +23,7 @@ from prctl.boards import open_board
 from prctl.boards.serial.protocol import ExchangeReply, FrameDecoder, decode_reply
 from prctl.boards.serial.simavr import Latch, SimulatedBridge
 from prctl.clock import MonotonicClock
+from tests.protocol.pty_script import pty_script
 from tests.protocol.serial_bridge_session import AVR_RIG
 from tests.protocol.serial_examples import ex
 from tests.protocol.simavr_board import Built
@@ -54,28 +53,10 @@ def avr_rig(tmp_path_factory: pytest.TempPathFactory) -> str:
 
 @contextmanager
 def script(tmp: Path) -> Iterator[tuple[str, Path]]:
-    """scripts/simavr_board.py as an operator starts it: its pty and its log."""
-    log = tmp / "dac.log"
-    err = tmp / "script.err"
-    with err.open("w") as stderr:
-        process = subprocess.Popen(
-            [sys.executable, str(SCRIPT), "--rig", "prototype", "--log", str(log)],
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=stderr,
-            text=True,
-        )
-        assert process.stdout is not None
-        try:
-            ready, _, _ = select.select([process.stdout], [], [], 120)
-            path = process.stdout.readline().strip() if ready else ""
-            assert path.startswith("/dev/"), err.read_text()
-            yield path, log
-        finally:
-            process.terminate()
-            process.wait(timeout=20)
-            process.stdout.close()
-    assert process.returncode == 0, err.read_text()
+    """scripts/simavr_board.py as an operator starts it (it builds first): pty and log."""
+    log, err = tmp / "dac.log", tmp / "script.err"
+    with pty_script(SCRIPT, ["--rig", "prototype", "--log", str(log)], err, 120) as path:
+        yield path, log
     assert "stopped at" in err.read_text()  # the simulated board ended on SIGTERM too
 
 
