@@ -4,10 +4,10 @@
  *
  *   serial-bridge-sim [--trace] [--period-us N] FIRMWARE.elf LOG
  *
- * stdout/stdin are the plant's pipe: the first line out is "pty /dev/pts/N"; then, at
- * every /LDAC latch and every control period of simulated time, "p T A B" (simulated
- * microseconds, the MCP4922's latched codes), answered on stdin by the four A/D pins'
- * voltages in microvolts. LOG gets one line per latched D/A word ("T dac A B"), and with
+ * stdout/stdin are the plant's pipe: at power-on, at every /LDAC latch of new codes and
+ * every control period of simulated time, "p T A B" (simulated microseconds, the
+ * MCP4922's latched codes), answered on stdin by the four A/D pins' voltages in
+ * microvolts; and once the firmware is up, "pty /dev/pts/N". LOG gets one line per latched D/A word ("T dac A B"), and with
  * --trace one per UART byte ("T rx XX" when its start bit begins, "T tx XX" when its
  * stop bit ends) and "T overrun" wherever the real UART would have lost a byte; a write
  * to GPIOR0 logs "T mark V CYCLE" (the benchmark's marks; the firmware writes none).

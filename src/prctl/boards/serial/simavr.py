@@ -2,7 +2,8 @@
 
 `hal/serial-bridge/simavr/` builds `serial-bridge-sim`, which runs the firmware's ELF
 under simavr with the UART on a pty; this module starts it and is its analog side. At
-every /LDAC latch and every control period of the AVR's simulated clock the program asks
+power-on, at every /LDAC latch of new codes and every control period of the AVR's
+simulated clock the program asks
 for the four A/D pins' voltages, naming the MCP4922's latched codes; the answer comes
 from a `sim://` board (`SimBoard`) on a virtual clock set to that simulated time, wired
 as hal/serial-bridge/firmware/WIRING.md wires the rig: the D/A codes through the output
