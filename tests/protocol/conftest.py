@@ -21,3 +21,9 @@ def opened() -> Iterator[Rig]:
 def simavr_built(tmp_path_factory: pytest.TempPathFactory) -> Built:
     """The simulated board and the firmware, built once per session."""
     return build(tmp_path_factory.mktemp("simavr"))
+
+
+@pytest.fixture(scope="session")
+def simavr_built_v2(tmp_path_factory: pytest.TempPathFactory) -> Built:
+    """The simulated board and the version 2 firmware (`make PROTOCOL=2`)."""
+    return build(tmp_path_factory.mktemp("simavr-v2"), protocol=2)

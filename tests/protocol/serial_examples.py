@@ -34,7 +34,16 @@ EXAMPLES: dict[str, str] = {
     "set-watchdog-request": "A5 5A 02 06 04 64 00 69 38",
     "set-watchdog-reply": "A5 5A 02 06 84 64 00 52 62",
     "resync-stream": "5A A5 A5 5A FF A5 5A 00 00 01 DC BD",
+    # version 2 (device pacing): the firmware's `make PROTOCOL=2` only, so far
+    "pace-queue-request": "A5 5A 0A 10 05 00 00 00 08 00 08 FF 0B 00 04 7D 98",
+    "pace-queue-reply": "A5 5A 04 10 85 02 00 3E 00 E0 F9",
+    "pace-rows-request": "A5 5A 01 11 07 04 5F 34",
+    "pace-rows-reply": "A5 5A 02 11 87 00 00 86 56",
+    "pace-start-request": "A5 5A 04 12 06 0A 00 02 00 62 80",
+    "pace-start-reply": "A5 5A 02 12 86 40 20 03 14",
 }
+#: the examples of version 2, which only the version 2 firmware speaks yet
+PACED = frozenset(name for name in EXAMPLES if name.startswith("pace-"))
 
 AVR_HELLO = HelloReply(
     version=1,

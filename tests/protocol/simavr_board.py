@@ -37,10 +37,11 @@ def make(directory: Path, *args: str) -> str:
     return run.stdout
 
 
-def build(out: Path) -> Built:
+def build(out: Path, protocol: int = 1) -> Built:
+    """The simulated board, and the firmware speaking protocol version `protocol`."""
     for tool in ("make", "cc", "avr-gcc"):
         if shutil.which(tool) is None:
             pytest.fail(f"{tool} is not installed; .ci/run installs what the firmware needs")
-    make(FIRMWARE, "all", f"BUILD={out / 'firmware'}")
+    make(FIRMWARE, "all", f"BUILD={out / 'firmware'}", f"PROTOCOL={protocol}")
     make(SIMAVR, "program", f"BUILD={out / 'sim'}")
     return Built(out / "sim" / "serial-bridge-sim", out / "firmware" / "serial-bridge.elf")

@@ -36,6 +36,7 @@ from tests.protocol.serial_examples import (
     EXAMPLES,
     FIRMWARE,
     HELLO,
+    PACED,
     drop_byte,
     ex,
     flip_bit,
@@ -82,7 +83,7 @@ def hexs(data: bytes) -> str:
 def test_firmware_transcript_matches_the_document(host_test: Path) -> None:
     lines = run_host(host_test, "transcript")
     frames = dict(line.split(" ", 1) for line in lines if not line.startswith(("dac ", "hidden")))
-    documented = {k: v for k, v in EXAMPLES.items() if k != "resync-stream"}
+    documented = {k: v for k, v in EXAMPLES.items() if k != "resync-stream" and k not in PACED}
     assert {k: v for k, v in frames.items() if k in documented} == documented
     dacs = [tuple(int(x) for x in line.split()[1:]) for line in lines if line.startswith("dac ")]
     assert dacs == [

@@ -31,6 +31,10 @@ WARN         := -Wall -Wextra -Werror
 AVR_CFLAGS   := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DBAUD=$(BAUD) -Os -std=gnu99 $(WARN) \
                 -ffunction-sections -fdata-sections -MMD -MP
 AVR_LDFLAGS  := -mmcu=$(MCU) -Wl,--gc-sections
+# make PROTOCOL=2: version 2, device pacing (../PROTOCOL.md); the host accepts only 1 yet.
+ifdef PROTOCOL
+AVR_CFLAGS   += -DPROTO_VERSION=$(PROTOCOL)u
+endif
 ifdef DEVICE_ID
 AVR_CFLAGS   += -DDEVICE_ID='"$(DEVICE_ID)"'
 endif

@@ -63,6 +63,10 @@ static void outputs_zero(device_t *d)
 {
     hw_dac_write(DEVICE_AO_ZERO_CODE, DEVICE_AO_ZERO_CODE);
     d->armed = 0;
+#if PROTO_VERSION >= 2
+    /* A table stopped for any reason cannot resume: the host starts again from 0. */
+    memset(&d->pace, 0, sizeof d->pace);
+#endif
 }
 
 static uint8_t take_status(device_t *d)
@@ -81,8 +85,138 @@ static void put_i16(uint8_t *p, int16_t v)
     proto_put_u16(p, (uint16_t)v);
 }
 
+#if PROTO_VERSION >= 2
+static uint8_t pace_queue(device_t *d, const proto_frame_t *f)
+{
+    pace_t *q = &d->pace;
+    uint8_t n = (uint8_t)((f->len - 2u) / 4u);
+    uint8_t k;
+    uint8_t p[4];
+    if (f->len < 6u || (f->len - 2u) % 4u != 0u) {
+        send_error(f->seq, ERR_BAD_LENGTH, f->type);
+        return 0;
+    }
+    /* Only the next entries, only room for them, only codes in range: all or nothing. */
+    if (proto_get_u16(f->payload) != q->queued || n > PACE_QUEUE_LEN - q->q_count ||
+        (uint32_t)q->queued + n > 0xFFFFu) {
+        send_error(f->seq, ERR_BAD_VALUE, f->type);
+        return 0;
+    }
+    for (k = 0; k < 2u * n; k++) {
+        if (proto_get_u16(f->payload + 2u + 2u * k) > DEVICE_AO_FULL_CODE) {
+            send_error(f->seq, ERR_BAD_VALUE, f->type);
+            return 0;
+        }
+    }
+    for (k = 0; k < n; k++) {
+        uint8_t slot = (uint8_t)((q->q_head + q->q_count) % PACE_QUEUE_LEN);
+        q->queue[slot][0] = proto_get_u16(f->payload + 2u + 4u * k);
+        q->queue[slot][1] = proto_get_u16(f->payload + 4u + 4u * k);
+        q->q_count++;
+    }
+    q->queued = (uint16_t)(q->queued + n);
+    proto_put_u16(p, q->queued);
+    p[2] = (uint8_t)(PACE_QUEUE_LEN - q->q_count);
+    p[3] = take_status(d);
+    send(f->seq, MSG_PACE_QUEUE | MSG_REPLY_BIT, p, 4);
+    return 1;
+}
+
+static uint8_t pace_start(device_t *d, const proto_frame_t *f, uint32_t now_ms)
+{
+    pace_t *q = &d->pace;
+    uint16_t period, length;
+    uint8_t p[2];
+    if (f->len != 4u) {
+        send_error(f->seq, ERR_BAD_LENGTH, f->type);
+        return 0;
+    }
+    period = proto_get_u16(f->payload);
+    length = proto_get_u16(f->payload + 2);
+    if (q->playing || period == 0 || period > PROTO_MAX_WATCHDOG_MS || length == 0 ||
+        q->q_count == 0) {
+        send_error(f->seq, ERR_BAD_VALUE, f->type);
+        return 0;
+    }
+    q->period_ms = period;
+    q->length = length;
+    q->next_ms = now_ms + 1u; /* the first entry on the next tick */
+    q->playing = 1;
+    d->armed = 1;
+    p[0] = PACE_QUEUE_LEN;
+    p[1] = PACE_ROWS_LEN;
+    send(f->seq, MSG_PACE_START | MSG_REPLY_BIT, p, 2);
+    return 1;
+}
+
+static uint8_t pace_rows(device_t *d, const proto_frame_t *f)
+{
+    pace_t *q = &d->pace;
+    uint8_t p[2 + PACE_MAX_ROWS_PER_REPLY * PACE_ROW_BYTES];
+    uint8_t n, k, c;
+    if (f->len != 1u) {
+        send_error(f->seq, ERR_BAD_LENGTH, f->type);
+        return 0;
+    }
+    if (f->payload[0] == 0 || f->payload[0] > PACE_MAX_ROWS_PER_REPLY) {
+        send_error(f->seq, ERR_BAD_VALUE, f->type);
+        return 0;
+    }
+    n = q->r_count < f->payload[0] ? q->r_count : f->payload[0];
+    p[0] = take_status(d);
+    p[1] = n;
+    for (k = 0; k < n; k++) {
+        const pace_row_t *r = &q->rows[q->r_head];
+        uint8_t *o = p + 2u + PACE_ROW_BYTES * k;
+        proto_put_u16(o, r->index);
+        proto_put_u32(o + 2, r->t_us);
+        for (c = 0; c < DEVICE_AI_CHANNELS; c++) {
+            proto_put_u16(o + 6u + 2u * c, r->ai[c]);
+        }
+        q->r_head = (uint8_t)((q->r_head + 1u) % PACE_ROWS_LEN);
+        q->r_count--;
+    }
+    send(f->seq, MSG_PACE_ROWS | MSG_REPLY_BIT, p, (uint8_t)(2u + PACE_ROW_BYTES * n));
+    return 1;
+}
+
+/* One period: sample, then apply the next entry, as an EXCHANGE does. */
+static void pace_tick(device_t *d)
+{
+    pace_t *q = &d->pace;
+    pace_row_t *r;
+    uint8_t c;
+    if (q->q_count == 0) {
+        outputs_zero(d); /* the host fell behind: a table played with holes is not it */
+        d->latched |= STATUS_UNDERRUN;
+        return;
+    }
+    q->next_ms += q->period_ms;
+    if (q->r_count == PACE_ROWS_LEN) {
+        q->r_head = (uint8_t)((q->r_head + 1u) % PACE_ROWS_LEN);
+        q->r_count--;
+        d->latched |= STATUS_ROWS_LOST;
+    }
+    r = &q->rows[(q->r_head + q->r_count) % PACE_ROWS_LEN];
+    q->r_count++;
+    r->index = q->played;
+    r->t_us = hw_micros();
+    hw_adc_start();
+    for (c = 0; c < DEVICE_AI_CHANNELS; c++) {
+        r->ai[c] = hw_adc_read(c);
+    }
+    hw_dac_write(q->queue[q->q_head][0], q->queue[q->q_head][1]);
+    q->q_head = (uint8_t)((q->q_head + 1u) % PACE_QUEUE_LEN);
+    q->q_count--;
+    q->played++;
+    if (q->played == q->length) {
+        q->playing = 0; /* the table's end: its last entry holds until ZERO */
+    }
+}
+#endif
+
 /* Returns 1 if the request was accepted (answered with its own reply, not ERROR). */
-static uint8_t handle(device_t *d, const proto_frame_t *f)
+static uint8_t handle(device_t *d, const proto_frame_t *f, uint32_t now_ms)
 {
     uint8_t p[PROTO_MAX_PAYLOAD];
     uint8_t i;
@@ -168,7 +302,16 @@ static uint8_t handle(device_t *d, const proto_frame_t *f)
         send(f->seq, MSG_SET_WATCHDOG | MSG_REPLY_BIT, p, 2);
         return 1;
     }
+#if PROTO_VERSION >= 2
+    case MSG_PACE_QUEUE:
+        return pace_queue(d, f);
+    case MSG_PACE_START:
+        return pace_start(d, f, now_ms);
+    case MSG_PACE_ROWS:
+        return pace_rows(d, f);
+#endif
     default:
+        (void)now_ms;
         send_error(f->seq, ERR_UNKNOWN_TYPE, f->type);
         return 0;
     }
@@ -190,7 +333,7 @@ static void drain(device_t *d, uint32_t now_ms)
         d->crc_error_due = 1;
         /* Only accepted requests feed the watchdog: a host stuck sending malformed
          * frames is as good as a silent one. */
-        if (handle(d, &f)) {
+        if (handle(d, &f, now_ms)) {
             d->last_accept_ms = now_ms;
         }
     }
@@ -228,6 +371,11 @@ void device_poll(device_t *d, uint32_t now_ms)
         outputs_zero(d);
         d->latched |= STATUS_WATCHDOG_TRIPPED;
     }
+#if PROTO_VERSION >= 2
+    if (d->pace.playing && (int32_t)(now_ms - d->pace.next_ms) >= 0) {
+        pace_tick(d);
+    }
+#endif
 }
 
 void device_rx_lost(device_t *d)

@@ -39,6 +39,35 @@ uint16_t hw_adc_read(uint8_t channel); /* after hw_adc_start, in order 0, 1, ...
 uint32_t hw_micros(void);
 void hw_tx(const uint8_t *data, uint8_t len);
 
+#if PROTO_VERSION >= 2
+/* Sizes: 64 entries are 640 ms of a 100 Hz table, three times the lead a host keeps;
+ * 32 rows are 320 ms. 256 + 448 bytes of the 2 KiB. */
+#define PACE_QUEUE_LEN 64u
+#define PACE_ROWS_LEN 32u
+#define PACE_MAX_ENTRIES_PER_QUEUE 15u /* (64 - 2) / 4 */
+#define PACE_MAX_ROWS_PER_REPLY 4u     /* 2 + 4 x 14 bytes */
+#define PACE_ROW_BYTES 14u
+
+typedef struct {
+    uint16_t index;
+    uint32_t t_us;
+    uint16_t ai[DEVICE_AI_CHANNELS];
+} pace_row_t;
+
+typedef struct {
+    uint16_t queue[PACE_QUEUE_LEN][DEVICE_AO_CHANNELS];
+    pace_row_t rows[PACE_ROWS_LEN];
+    uint16_t queued; /* index of the next entry the host may queue */
+    uint16_t played; /* index of the next entry to play */
+    uint16_t length; /* the table's entries */
+    uint16_t period_ms;
+    uint32_t next_ms; /* when the next entry plays */
+    uint8_t q_head, q_count;
+    uint8_t r_head, r_count;
+    uint8_t playing;
+} pace_t;
+#endif
+
 typedef struct {
     uint32_t last_rx_ms;
     uint32_t last_accept_ms;
@@ -47,14 +76,18 @@ typedef struct {
     uint8_t armed;   /* outputs are the host's, so the watchdog guards them */
     uint8_t latched; /* status bits not yet reported */
     uint8_t crc_error_due;
-    proto_decoder_t dec; /* last: its hot fields stay within the AVR's short reach */
+    proto_decoder_t dec; /* its hot fields stay within the AVR's short reach */
+#if PROTO_VERSION >= 2
+    pace_t pace;
+#endif
 } device_t;
 
 /* Writes 0 V to both outputs first thing. */
 void device_init(device_t *d, uint32_t now_ms);
 /* One received byte; may send replies through hw_tx. */
 void device_rx(device_t *d, uint8_t byte, uint32_t now_ms);
-/* Call at least once per millisecond tick: inter-byte timeout and output watchdog. */
+/* Call at least once per millisecond tick: inter-byte timeout, output watchdog and, in
+ * version 2, the paced table's next entry when it is due. */
 void device_poll(device_t *d, uint32_t now_ms);
 /* Received bytes were lost before reaching device_rx (UART overrun, full buffer). */
 void device_rx_lost(device_t *d);

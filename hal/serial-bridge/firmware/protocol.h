@@ -22,7 +22,10 @@
 #define PROTO_FLASH_U16(p) (*(p))
 #endif
 
+/* 2 adds device pacing (../PROTOCOL.md, Version 2): make PROTOCOL=2. */
+#ifndef PROTO_VERSION
 #define PROTO_VERSION 1u
+#endif
 #define PROTO_SYNC0 0xA5u
 #define PROTO_SYNC1 0x5Au
 #define PROTO_HEADER_LEN 5u /* sync x2, length, sequence, type */
@@ -40,6 +43,9 @@ enum {
     MSG_EXCHANGE = 0x02,
     MSG_ZERO = 0x03,
     MSG_SET_WATCHDOG = 0x04,
+    MSG_PACE_QUEUE = 0x05, /* version 2 */
+    MSG_PACE_START = 0x06,
+    MSG_PACE_ROWS = 0x07,
     MSG_REPLY_BIT = 0x80,
     MSG_ERROR = 0xFF
 };
@@ -49,7 +55,9 @@ enum { ERR_BAD_CRC = 0x01, ERR_BAD_LENGTH = 0x02, ERR_UNKNOWN_TYPE = 0x03, ERR_B
 enum {
     STATUS_WATCHDOG_TRIPPED = 0x01,
     STATUS_OUTPUT_CLAMPED = 0x02,
-    STATUS_RX_DISCARDED = 0x04
+    STATUS_RX_DISCARDED = 0x04,
+    STATUS_UNDERRUN = 0x08,  /* version 2: the queue ran dry before the table's end */
+    STATUS_ROWS_LOST = 0x10  /* version 2: rows not fetched in time were overwritten */
 };
 
 /* CRC-16/CCITT-FALSE a byte at a time from a 256-entry table in flash (512 bytes of the
