@@ -89,13 +89,14 @@ static void put_i16(uint8_t *p, int16_t v)
 static uint8_t pace_queue(device_t *d, const proto_frame_t *f)
 {
     pace_t *q = &d->pace;
-    uint8_t n = (uint8_t)((f->len - 2u) / 4u);
+    uint8_t n;
     uint8_t k;
     uint8_t p[4];
     if (f->len < 6u || (f->len - 2u) % 4u != 0u) {
         send_error(f->seq, ERR_BAD_LENGTH, f->type);
         return 0;
     }
+    n = (uint8_t)((f->len - 2u) / 4u);
     /* Only the next entries, only room for them, only codes in range: all or nothing. */
     if (proto_get_u16(f->payload) != q->queued || n > PACE_QUEUE_LEN - q->q_count ||
         (uint32_t)q->queued + n > 0xFFFFu) {
