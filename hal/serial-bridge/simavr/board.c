@@ -56,6 +56,7 @@ static volatile sig_atomic_t stopping;
 static FILE *plant_out;
 
 typedef struct {
+    avr_io_t io; /* first: simavr hands it back to board_reset */
     avr_t *avr;
     avr_uart_t *uart;
     avr_spi_t *spi;
@@ -67,7 +68,6 @@ typedef struct {
     avr_irq_t *adc[4];
     avr_cycle_count_t period_cycles;   /* the rig's control period */
     avr_cycle_count_t byte_cycles;     /* on the wire, at the baud the firmware set */
-    avr_cycle_count_t uart_raw_cycles; /* simavr's figure we last corrected */
     uint8_t in[4096];
     size_t in_head, in_len;
     uint8_t tx_busy, tx_held, tx_shift, tx_udr;
@@ -266,8 +266,7 @@ static void mark_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
 static void uart_fix_byte_time(board_t *b)
 {
     /* simavr recomputes it whenever the firmware writes UBRR0. */
-    if (b->uart->cycles_per_byte != b->uart_raw_cycles && b->uart->cycles_per_byte != b->byte_cycles) {
-        b->uart_raw_cycles = b->uart->cycles_per_byte;
+    if (b->uart->cycles_per_byte != b->byte_cycles) {
         b->byte_cycles = b->uart->cycles_per_byte * UART_BITS_PER_BYTE / 11u;
         b->uart->cycles_per_byte = b->byte_cycles;
     }
@@ -398,6 +397,23 @@ static int open_pty(board_t *b, char *name, size_t len)
     return 0;
 }
 
+/* --- an AVR reset (its watchdog, a crash) ------------------------------------------- */
+
+/* simavr drops every cycle timer on a reset: restart the board's own, forget a byte
+ * half sent, and say so in the log. */
+static void board_reset(avr_io_t *io)
+{
+    board_t *b = (board_t *)io;
+    fprintf(b->log, "%.4f reset\n", t_us(b->avr));
+    fflush(b->log);
+    b->tx_busy = 0;
+    b->tx_held = 0;
+    if (b->in_len) {
+        avr_cycle_timer_register(b->avr, 1, uart_next_byte, b);
+    }
+    avr_cycle_timer_register(b->avr, b->period_cycles, plant_period, b);
+}
+
 /* --- the wall clock ---------------------------------------------------------------- */
 
 static long long now_ns(void)
@@ -445,8 +461,10 @@ static void run(board_t *b)
             pty_read(b);
         }
     }
-    fprintf(stderr, "serial-bridge-sim: stopped at %.6f s simulated; %lu overruns, %lu slips\n",
-            t_us(avr) / 1e6, b->overruns, slips);
+    fprintf(stderr,
+            "serial-bridge-sim: stopped at %.6f s simulated; %lu overruns, %lu slips, %lu bytes "
+            "for the host dropped, %lu malformed D/A words\n",
+            t_us(avr) / 1e6, b->overruns, slips, b->dropped_out, b->dac.bad_words);
 }
 
 int main(int argc, char **argv)
@@ -517,6 +535,9 @@ int main(int argc, char **argv)
     b.avr->io[AVR_DATA_TO_IO(b.spi->r_spdr)].w.c = spdr_write;
     b.avr->io[AVR_DATA_TO_IO(b.spi->r_spdr)].w.param = &b;
 
+    b.io.kind = "prctl-board";
+    b.io.reset = board_reset;
+    avr_register_io(b.avr, &b.io);
     avr_register_io_write(b.avr, GPIOR0_ADDR, mark_write, &b);
     mcp4922_init(&b.dac, on_latch, &b);
     b.period_cycles = (avr_cycle_count_t)period_us * (F_CPU / 1000000u);
