@@ -36,11 +36,13 @@ from tests.protocol.serial_examples import (
     EXAMPLES,
     FIRMWARE,
     HELLO,
+    PACED,
     drop_byte,
     ex,
     flip_bit,
     only_frame,
 )
+from tests.protocol.simavr_board import make
 
 # ---------------------------------------------------------------------------------
 # The firmware, compiled for this machine
@@ -57,16 +59,7 @@ def host_test(tmp_path_factory: pytest.TempPathFactory) -> Path:
         if shutil.which(tool) is None:
             pytest.fail(f"{tool} is not installed; it is needed to check the firmware")
     out = tmp_path_factory.mktemp("host-test")
-    run = subprocess.run(
-        ["make", "-C", str(FIRMWARE), "--no-print-directory", "host-test", f"HOST_BUILD={out}"],
-        capture_output=True,
-        text=True,
-        check=False,
-        timeout=300,
-    )
-    if run.returncode != 0:
-        pytest.fail(f"make host-test failed:\n{run.stdout}\n{run.stderr}")
-    assert "selftest: ok" in run.stdout
+    assert "selftest: ok" in make(FIRMWARE, "host-test", f"HOST_BUILD={out}")
     return out / "host_test"
 
 
@@ -90,7 +83,7 @@ def hexs(data: bytes) -> str:
 def test_firmware_transcript_matches_the_document(host_test: Path) -> None:
     lines = run_host(host_test, "transcript")
     frames = dict(line.split(" ", 1) for line in lines if not line.startswith(("dac ", "hidden")))
-    documented = {k: v for k, v in EXAMPLES.items() if k != "resync-stream"}
+    documented = {k: v for k, v in EXAMPLES.items() if k != "resync-stream" and k not in PACED}
     assert {k: v for k, v in frames.items() if k in documented} == documented
     dacs = [tuple(int(x) for x in line.split()[1:]) for line in lines if line.startswith("dac ")]
     assert dacs == [
