@@ -8,7 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+from numpy.typing import NDArray
+
 from prctl.config import RigConfig
+
+FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True, slots=True)
@@ -29,6 +34,13 @@ class Converter:
         clamped = min(max(volts, self.low), self.high)
         code = min(round((clamped - self.low) / self.lsb), (1 << self.bits) - 1)
         return self.low + code * self.lsb
+
+    def convert_array(self, volts: FloatArray) -> FloatArray:
+        """`convert` of every element (numpy's rounding, like Python's, is half to even)."""
+        clamped = np.minimum(np.maximum(volts, self.low), self.high)
+        code = np.minimum(np.round((clamped - self.low) / self.lsb), (1 << self.bits) - 1)
+        converted: FloatArray = self.low + code * self.lsb
+        return converted
 
 
 def amplifier(dac_volts: float, gain: float, supply: float) -> float:
