@@ -13,7 +13,7 @@ from tests.unit.cli import prctl as run_prctl
 
 COMMANDS = (
     "plan", "check-config", "run", "boards", "zero", "plot", "compare", "serve", "move",
-    "status", "abort",
+    "status", "abort", "map",
 )  # fmt: skip
 
 

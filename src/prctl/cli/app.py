@@ -19,6 +19,7 @@ from prctl.cli.boards import boards
 from prctl.cli.check_config import check_config
 from prctl.cli.compare import compare
 from prctl.cli.identify import identify
+from prctl.cli.map import map_command
 from prctl.cli.move import move
 from prctl.cli.plan import plan
 from prctl.cli.plot import plot
@@ -106,6 +107,7 @@ for _name, _command in (
     ("plot", plot),
     ("compare", compare),
     ("identify", identify),
+    ("map", map_command),
     ("serve", serve),
     ("move", move),
     ("status", status),
