@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable
 
 from prctl.errors import ConfigError
-from prctl.units import _si_factor, cli_quantity, registry
+from prctl.units import _pint_si_factor, cli_quantity, registry
 
 TEXTS = {
     "bare number '0.1378'": "0.1378",
@@ -59,7 +59,7 @@ def main() -> None:
         figures[name] = micros(functools.partial(read, text, si_unit), args.repeat)
 
     def first(text: str = "8.3711e-5 ozf*in*s**2") -> None:
-        _si_factor.cache_clear()
+        _pint_si_factor.cache_clear()
         read(text, "kg*m**2")
 
     figures["first '8.3711e-5 ozf*in*s**2'"] = micros(first, args.repeat // 10)

@@ -16,8 +16,12 @@ that matched the grammar, and a unit expression's SI factor is cached. Results m
 finite (`1e309 in` is refused). A name pint defines as a bare number (`pi`, `percent`,
 `ppm`) is refused too: `1 pi*m` would be 3.14 m.
 
-pint's registry takes most of a second to build, so it is made on first use: `prctl
---help` never pays for it. Inside prctl every number is SI; a unit is never guessed.
+pint's import and registry take most of a second, so pint is only asked about units it
+has not already answered for: `prctl.unit_table` holds its answers (factor and
+dimensions) for every unit expression of the shipped configs and of the code itself,
+made by `scripts/unit_table.py` and checked against pint by tests/unit/test_unit_table.py.
+A shipped rig, `prctl --help`, a move on `sim://` never import pint; a config with other
+units pays for it once. Inside prctl every number is SI; a unit is never guessed.
 """
 
 from __future__ import annotations
@@ -25,9 +29,10 @@ from __future__ import annotations
 import functools
 import math
 import re
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from prctl.errors import ConfigError
+from prctl.unit_table import SI_FACTORS
 
 if TYPE_CHECKING:
     import pint
@@ -48,6 +53,8 @@ _TOKEN = re.compile(r" *(?:(?P<name>[^\W\d_]\w*)|(?P<op>\*\*|[*/^()])|(?P<int>[+
 
 #: a unit expression reduced to its names and their total powers, in order of appearance
 Factors = tuple[tuple[str, int], ...]
+#: a unit's dimensions as pint names them, sorted: (("[length]", 1.0), ("[time]", -1.0))
+Dimensions = tuple[tuple[str, float], ...]
 
 
 def shown(value: object) -> str:
@@ -155,12 +162,20 @@ def registry() -> pint.UnitRegistry[float]:
     return pint.UnitRegistry()
 
 
-@functools.lru_cache(maxsize=1024)
-def _si_factor(factors: Factors) -> tuple[float, object]:
-    """The SI value of one of `factors`' unit, and its dimensionality.
+def _si_factor(factors: Factors) -> tuple[float, Dimensions]:
+    """The SI value of one of `factors`' unit, and its dimensions.
 
-    Each name reaches pint alone; pint never sees an operator or a number from the text.
+    From the table pint made of the shipped configs' and the code's own units
+    (`prctl.unit_table`), else from pint, which is then imported and its registry built.
     """
+    known = SI_FACTORS.get(factors)
+    return known if known is not None else _pint_si_factor(factors)
+
+
+@functools.lru_cache(maxsize=1024)
+def _pint_si_factor(factors: Factors) -> tuple[float, Dimensions]:
+    """`_si_factor` by pint: each name reaches pint alone; pint never sees an operator or a
+    number from the text."""
     ureg = registry()
     unit = ureg.dimensionless
     for name, power in factors:
@@ -178,7 +193,10 @@ def _si_factor(factors: Factors) -> tuple[float, object]:
             )
         unit = unit * named**power
     base = ureg.Quantity(1.0, unit).to_base_units()
-    return float(base.magnitude), base.dimensionality
+    dimensions = tuple(
+        sorted((str(d), float(cast(float, p))) for d, p in base.dimensionality.items())
+    )
+    return float(base.magnitude), dimensions
 
 
 def _pure_number(ureg: pint.UnitRegistry[float], unit: pint.Unit) -> float | None:
@@ -193,7 +211,7 @@ def _pure_number(ureg: pint.UnitRegistry[float], unit: pint.Unit) -> float | Non
     return None
 
 
-def _target(unit: str) -> tuple[float, object]:
+def _target(unit: str) -> tuple[float, Dimensions]:
     """An SI (or thesis) unit written in prctl's code, read by the same grammar."""
     _, factors = parse_quantity(f"1 {unit}")
     return _si_factor(factors or ())
