@@ -102,6 +102,7 @@ def test_a_points_file_and_perturbed_plants_make_a_robustness_map(tmp_path: Path
         (("--points", "missing.csv"), "missing.csv"),
         (("--unit", "furlong"), "furlong"),
         (("--scheduler", "localhost:8786"), "tcp://"),
+        (("--jobs", "0"), "--jobs"),
     ],
 )
 def test_bad_input_is_one_error_line_and_exit_2(

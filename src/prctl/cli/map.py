@@ -17,6 +17,7 @@ if TYPE_CHECKING:
 
 DEFAULT_GRID = 21
 DEFAULT_SAMPLES = 20
+MAX_JOBS = 256
 MODES_HELP = "feedforward, pid or both (default both)"
 
 
@@ -63,6 +64,12 @@ def map_command(
         str, typer.Option("--out", help="directory for the figures and tables", metavar="DIR")
     ] = "map",
     unit: Annotated[str, typer.Option("--unit", help="figures' length unit: in or mm")] = "in",
+    jobs: Annotated[
+        int | None,
+        typer.Option(
+            "--jobs", help="processes playing the moves here (default one per CPU)", metavar="N"
+        ),
+    ] = None,
     scheduler: Annotated[
         str | None,
         typer.Option(
@@ -88,10 +95,22 @@ def map_command(
         raise ConfigError("--samples draws perturbed plants: give --perturb too", key="--samples")
     if grid is not None and points is not None:
         raise ConfigError("give --grid or --points, not both", key="--grid")
+    if jobs is not None and not 1 <= jobs <= MAX_JOBS:
+        raise ConfigError(f"--jobs must be from 1 to {MAX_JOBS}, got {jobs}", key="--jobs")
+    if jobs is not None and scheduler is not None:
+        raise ConfigError("--jobs is for this machine: the cluster's workers decide", key="--jobs")
     directory = options.output_dir(out, "--out")
     sweep = _sweep(config, board, modes, grid, points, perturb, samples, seed)
-    executor = _executor(scheduler)
-    _run(sweep, executor, directory, unit, board or config.board)
+    parallel = _cpus() if jobs is None else jobs
+    executor = _executor(scheduler, parallel)
+    _run(
+        sweep,
+        executor,
+        parallel if scheduler is None else 1,
+        directory,
+        unit,
+        board or config.board,
+    )
 
 
 def _modes(text: str) -> tuple[Mode, ...]:
@@ -153,17 +172,25 @@ def _plant_and_start(config: RigConfig, board: str | None) -> tuple[RigConfig, P
     return sim.plant, start
 
 
-def _executor(scheduler: str | None) -> Executor:
-    from prctl.map.sweep import local_executor
+def _cpus() -> int:
+    import os
+
+    return max(1, len(os.sched_getaffinity(0)))
+
+
+def _executor(scheduler: str | None, jobs: int) -> Executor:
+    from prctl.map.sweep import process_executor
 
     if scheduler is None:
-        return local_executor
+        return process_executor(jobs)
     from prctl.map.cluster import dask_executor
 
     return dask_executor(scheduler)
 
 
-def _run(sweep: Sweep, executor: Executor, directory: Path, unit: str, board: str) -> None:
+def _run(
+    sweep: Sweep, executor: Executor, parallel: int, directory: Path, unit: str, board: str
+) -> None:
     from prctl.map.figure import map_figure, robustness_figure
     from prctl.map.progress import ProgressLine
     from prctl.map.report import rows, summaries, tolerance_counts
@@ -173,7 +200,7 @@ def _run(sweep: Sweep, executor: Executor, directory: Path, unit: str, board: st
     planned = plan_points(sweep)
     total = len(planned.reachable) * len(sweep.plants) * len(sweep.modes)
     progress = ProgressLine(total)
-    outcomes = sweep_moves(sweep, planned, executor, progress.update)
+    outcomes = sweep_moves(sweep, planned, executor, progress.update, parallel)
     progress.close()
     table = rows(sweep, planned, outcomes)
     modes = summaries(sweep, outcomes)

@@ -3,13 +3,16 @@
 The moves of a map are its reachable set points times its plants (the sim:// plant, then
 any perturbed ones); they are cut into chunks of `CHUNK_MOVES`, each played by
 `simulate.play_moves` wherever the chunks are sent (here, or a Dask cluster: `cluster`),
-and put back in order, so the result is the same wherever they ran. What each move
+and put back in order, so the result is the same wherever and however many at a time
+they ran. What each move
 achieved is then measured as a run's record measures it (`runner.outcome`).
 """
 
 from __future__ import annotations
 
+import multiprocessing
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,6 +61,32 @@ Executor = Callable[[list[Chunk]], Iterator[tuple[int, Played]]]
 def local_executor(chunks: list[Chunk]) -> Iterator[tuple[int, Played]]:
     for index, chunk in enumerate(chunks):
         yield index, play_chunk(chunk)
+
+
+def process_executor(jobs: int) -> Executor:
+    """Chunks played by `jobs` processes of this machine (forked: no start-up to repeat)."""
+
+    def run(chunks: list[Chunk]) -> Iterator[tuple[int, Played]]:
+        if jobs <= 1 or len(chunks) <= 1:
+            yield from local_executor(chunks)
+            return
+        context = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(min(jobs, len(chunks)), mp_context=context) as pool:
+            futures = {pool.submit(play_chunk, chunk): i for i, chunk in enumerate(chunks)}
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+
+    return run
+
+
+def chunk_sizes(moves: int, modes: int, parallel: int) -> list[int]:
+    """One mode's moves cut into chunks of at most `CHUNK_MOVES`, and into enough of them
+    that `parallel` processes all have work (the cut changes no result: each move is
+    played as it would be alone)."""
+    wanted = max(-(-moves // CHUNK_MOVES), -(-parallel // modes), 1)
+    count = min(wanted, max(moves, 1))
+    size, extra = divmod(moves, count)
+    return [size + 1] * extra + [size] * (count - extra)
 
 
 @dataclass(frozen=True)
@@ -120,16 +149,19 @@ def sweep_moves(
     planned: Planned,
     executor: Executor = local_executor,
     progress: Callable[[int], None] | None = None,
+    parallel: int = 1,
 ) -> dict[Mode, Outcomes]:
     """Every reachable set point's move on every plant, in each mode; `progress` is
-    told how many moves are done as chunks finish."""
+    told how many moves are done as chunks finish; `parallel`: how many chunks the
+    executor can play at once."""
     tables = [t for t in planned.tables if t is not None]
     moves = [(p, s) for p in range(len(tables)) for s in range(len(sweep.plants))]
     chunks: list[Chunk] = []
     spans: list[tuple[Mode, int, int]] = []
     for mode in sweep.modes:
-        for first in range(0, len(moves), CHUNK_MOVES):
-            part = moves[first : first + CHUNK_MOVES]
+        first = 0
+        for size in chunk_sizes(len(moves), len(sweep.modes), parallel):
+            part = moves[first : first + size]
             chunks.append(
                 Chunk(
                     sweep.rig,
@@ -140,6 +172,7 @@ def sweep_moves(
                 )
             )
             spans.append((mode, first, first + len(part)))
+            first += size
     results: dict[int, Played] = {}
     done = 0
     for index, played in executor(chunks):
