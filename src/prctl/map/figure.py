@@ -11,6 +11,7 @@ their landings are (µm).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -83,33 +84,49 @@ def _plane(ax: Axes, rig: RigConfig, rows: list[Row], unit: str, size: float) ->
     ax.grid(True, linewidth=0.3)
 
 
-def _coloured(
-    ax: Axes,
-    rows: list[Row],
-    values: list[float],
-    unit: str,
-    size: float,
-    title: str,
-    label: str,
-    *,
-    floor: float | None,
-    cmap: str,
-    ceiling: float | None = None,
-) -> None:
+@dataclass(frozen=True)
+class Panel:
+    """One panel: a value per reachable set point, coloured on a log scale from `floor`
+    (None: a share, from 0 to 1), values above `ceiling` sharing its colour."""
+
+    values: list[float]
+    title: str
+    label: str
+    floor: float | None
+    cmap: str
+    ceiling: float | None = None
+
+
+def _coloured(ax: Axes, rows: list[Row], panel: Panel, unit: str, size: float) -> None:
     per = LENGTH_UNITS[unit]
     x = np.array([float(r["x_m"]) for r in rows]) / per  # type: ignore[arg-type]
     y = np.array([float(r["y_m"]) for r in rows]) / per  # type: ignore[arg-type]
-    v = np.array(values)
+    v = np.array(panel.values)
+    floor, cmap = panel.floor, panel.cmap
     if floor is None:
         art = ax.scatter(x, y, c=v, s=size, marker="s", cmap=cmap, vmin=0.0, vmax=1.0)
     else:
         v = np.maximum(v, floor)
         top = max(float(v.max()), floor * 10)
-        top = top if ceiling is None else min(top, ceiling)
+        top = top if panel.ceiling is None else min(top, panel.ceiling)
         norm = LogNorm(vmin=floor, vmax=top)
         art = ax.scatter(x, y, c=np.minimum(v, top), s=size, marker="s", cmap=cmap, norm=norm)
-    ax.figure.colorbar(art, ax=ax, label=label, shrink=0.8)
-    ax.set_title(title, fontsize=10)
+    ax.figure.colorbar(art, ax=ax, label=panel.label, shrink=0.8)
+    ax.set_title(panel.title, fontsize=10)
+
+
+def _two_panels(
+    title: str, rig: RigConfig, rows: list[Row], panels: tuple[Panel, Panel], unit: str, path: Path
+) -> Path:
+    """The figure: `panels` side by side over the set points' plane, one legend below."""
+    fig, axes = new_figure(title, 1, 2)
+    size = _marker_size(rows)
+    done = [r for r in rows if r["status"] != "unreachable"]
+    for ax, panel in zip(axes, panels, strict=True):
+        _coloured(ax, done, panel, unit, size)
+        _plane(ax, rig, rows, unit, size)
+    _legend(axes[0])
+    return save_png(fig, path)
 
 
 def _legend(ax: Axes) -> None:
@@ -126,73 +143,50 @@ def map_figure(
     rig: RigConfig, mode: Mode, rows: list[Row], unit: str, tolerance: float, path: Path
 ) -> Path:
     """`rows`: this mode's; `tolerance`: the rig's, in A/D counts (the smaller joint's)."""
-    fig, (per_unit, counts) = new_figure(f"{rig.name}: where the {mode} move lands", 1, 2)
-    size = _marker_size(rows)
     done = [r for r in rows if r["status"] != "unreachable"]
-    pu = [
+    per_unit = [
         max(abs(float(e)) for e in (r["error_x_pu"], r["error_y_pu"], 0.0) if e is not None)  # type: ignore[arg-type]
         for r in done
     ]
-    worst_counts = [max(abs(float(r["theta_counts"])), abs(float(r["xoa_counts"]))) for r in done]  # type: ignore[arg-type]
-    _coloured(
-        per_unit,
-        done,
-        [100.0 * e for e in pu],
-        unit,
-        size,
-        "landing error per unit (worse of x, y)",
-        f"error (%; {CEILING_PERCENT:g} and more alike)",
-        floor=100.0 * FLOOR_PU,
-        cmap="viridis",
-        ceiling=CEILING_PERCENT,
+    counts = [max(abs(float(r["theta_counts"])), abs(float(r["xoa_counts"]))) for r in done]  # type: ignore[arg-type]
+    panels = (
+        Panel(
+            [100.0 * e for e in per_unit],
+            "landing error per unit (worse of x, y)",
+            f"error (%; {CEILING_PERCENT:g} and more alike)",
+            floor=100.0 * FLOOR_PU,
+            cmap="viridis",
+            ceiling=CEILING_PERCENT,
+        ),
+        Panel(
+            counts,
+            f"worse joint's error in A/D counts (tolerance {tolerance:.3g})",
+            "error (A/D counts)",
+            floor=FLOOR_COUNTS,
+            cmap="viridis",
+        ),
     )
-    _coloured(
-        counts,
-        done,
-        worst_counts,
-        unit,
-        size,
-        f"worse joint's error in A/D counts (tolerance {tolerance:.3g})",
-        "error (A/D counts)",
-        floor=FLOOR_COUNTS,
-        cmap="viridis",
-    )
-    for ax in (per_unit, counts):
-        _plane(ax, rig, rows, unit, size)
-    _legend(per_unit)
-    return save_png(fig, path)
+    return _two_panels(f"{rig.name}: where the {mode} move lands", rig, rows, panels, unit, path)
 
 
 def robustness_figure(rig: RigConfig, mode: Mode, rows: list[Row], unit: str, path: Path) -> Path:
     samples = next((r["samples"] for r in rows), 0)
-    fig, (share, spread) = new_figure(
-        f"{rig.name}: the {mode} move on {samples} perturbed plants", 1, 2
-    )
-    size = _marker_size(rows)
     done = [r for r in rows if r["status"] != "unreachable"]
-    _coloured(
-        share,
-        done,
-        [float(r["landed_fraction"]) for r in done],  # type: ignore[arg-type]
-        unit,
-        size,
-        "share of the perturbed plants that land",
-        "landed (share)",
-        floor=None,
-        cmap="RdYlGn",
+    panels = (
+        Panel(
+            [float(r["landed_fraction"]) for r in done],  # type: ignore[arg-type]
+            "share of the perturbed plants that land",
+            "landed (share)",
+            floor=None,
+            cmap="RdYlGn",
+        ),
+        Panel(
+            [1e6 * float(r["spread_m"]) for r in done],  # type: ignore[arg-type]
+            "spread of their landings (largest distance from the mean)",
+            "spread (µm)",
+            floor=FLOOR_UM,
+            cmap="viridis",
+        ),
     )
-    _coloured(
-        spread,
-        done,
-        [1e6 * float(r["spread_m"]) for r in done],  # type: ignore[arg-type]
-        unit,
-        size,
-        "spread of their landings (largest distance from the mean)",
-        "spread (µm)",
-        floor=FLOOR_UM,
-        cmap="magma",
-    )
-    for ax in (share, spread):
-        _plane(ax, rig, rows, unit, size)
-    _legend(share)
-    return save_png(fig, path)
+    title = f"{rig.name}: the {mode} move on {samples} perturbed plants"
+    return _two_panels(title, rig, rows, panels, unit, path)
