@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+import prctl.boards.serial
 from prctl.boards.serial.simavr import SimulatedBridge
 from tests.contract_suite import *  # noqa: F403
 from tests.contract_suite import BoardFactory
@@ -31,7 +32,9 @@ def board_factory(simavr_built: Built, tmp_path: Path) -> Iterator[BoardFactory]
     ) as bridge:
         yield BoardFactory(
             url=f"serial://{bridge.path}?timeout=500ms",
+            backend=prctl.boards.serial,
             rig=AVR_OWN_RIG,
+            refused_url="serial://",
             applied=lambda _board: bridge.outputs,
             tolerance_v=TOLERANCE_V,
         )
