@@ -20,6 +20,9 @@ import pytest
 from prctl.boards.serial.discover import NO_BRIDGE, bridge_ports
 from tests.doubles.libuldaq import harness
 
+#: the command line against the libuldaq double, process by process
+pytestmark = pytest.mark.slow
+
 SERIAL = "01ABCDEF"
 INSTALL = "install it with: sudo scripts/install-libuldaq.sh"
 

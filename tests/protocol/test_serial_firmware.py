@@ -44,6 +44,9 @@ from tests.protocol.serial_examples import (
 )
 from tests.protocol.simavr_board import make
 
+#: the firmware's host build
+pytestmark = pytest.mark.slow
+
 # ---------------------------------------------------------------------------------
 # The firmware, compiled for this machine
 

@@ -29,6 +29,9 @@ from prctl.runner import MoveOptions, RunResult, Target, run_move
 from tests.protocol.pty_script import pty_script
 from tests.sim.runs import INCH, meta, run_cli, samples
 
+#: wall-time moves over the emulator
+pytestmark = pytest.mark.slow
+
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "serial_emulator.py"
 TARGET = Target(0.1378 * INCH, 0.1378 * INCH)  # the thesis's set point
 LSB = 10.0 / 4096

@@ -29,6 +29,9 @@ from tests.doubles.libuldaq import harness
 from tests.sandbox.confine import run_confined
 from tests.sandbox.policy import UNIT, Listed, Policy, merge_list, read_policy, with_setting
 
+#: the unit's sandbox: seccomp-confined child processes
+pytestmark = pytest.mark.slow
+
 LIBUSB_ERROR_OTHER = -99
 SERIAL = "01ABCDEF"
 NO_SANDBOX = Policy(

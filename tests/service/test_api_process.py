@@ -28,6 +28,9 @@ from prctl.service.protocol import RequestError, encode
 from prctl.service.replies import Aborting, Started
 from prctl.service.snapshot import SIZE, Snapshot, SnapshotTooLargeError
 
+#: multi-process: the service's API process
+pytestmark = pytest.mark.slow
+
 MOVE: dict[str, Any] = {"run_dir": "runs/r1", "label": "x", "aborting": False, "progress": None}
 
 

@@ -25,6 +25,9 @@ from prctl.service.protocol import (
 )
 from prctl.service.server import ApiServer
 
+#: multi-process: a service started per test
+pytestmark = pytest.mark.slow
+
 
 class Recorder:
     def __init__(self) -> None:

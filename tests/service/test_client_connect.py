@@ -8,7 +8,12 @@ import threading
 import time
 from pathlib import Path
 
+import pytest
+
 from prctl.service.client import ServiceClient
+
+#: multi-process: a service started per test
+pytestmark = pytest.mark.slow
 
 
 def test_a_full_listen_queue_is_retried_until_the_service_accepts(tmp_path: Path) -> None:

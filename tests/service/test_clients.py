@@ -14,6 +14,9 @@ from tests.service.live import MOVE_TIME, Service, wait_until
 from tests.sim.runs import meta
 from tests.unit.cli import one_error_line, prctl
 
+#: multi-process: the clients against a running service
+pytestmark = pytest.mark.slow
+
 
 def client(service: Service, command: str, *args: str) -> subprocess.CompletedProcess[str]:
     return prctl(command, "--socket", service.socket, *args)

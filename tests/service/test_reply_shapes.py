@@ -27,6 +27,9 @@ from prctl.service.replies import Aborting, IdleInputs, MoveStatus, Started, Sta
 from prctl.service.shapes import parse_reply
 from tests.unit.cli import one_error_line, prctl
 
+#: multi-process: a running service's replies
+pytestmark = pytest.mark.slow
+
 OUTCOME = {
     "dir": "runs/20260101-000000-fast",
     "status": "completed",

@@ -5,8 +5,13 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import pytest
+
 from tests.service.live import Service
 from tests.sim.runs import meta
+
+#: multi-process: a service restarted
+pytestmark = pytest.mark.slow
 
 
 def test_a_record_left_running_by_a_killed_service_is_listed_interrupted(

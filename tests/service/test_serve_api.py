@@ -14,6 +14,9 @@ from hypothesis import strategies as st
 from tests.service.live import Service, wait_until
 from tests.sim.runs import meta, samples
 
+#: multi-process: real-time moves through a running service
+pytestmark = pytest.mark.slow
+
 INCH = 0.0254
 #: one A/D count of the rig's 12-bit +-5 V inputs
 LSB_V = 10 / 4096

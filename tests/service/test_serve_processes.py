@@ -15,6 +15,9 @@ import pytest
 from tests.service.live import Service, call, wait_until
 from tests.sim.runs import STOP_SIGNALS, meta
 
+#: multi-process: the service's two processes
+pytestmark = pytest.mark.slow
+
 
 def gone(pid: int) -> bool:
     """Whether `pid` has exited (a zombie not yet reaped counts as exited)."""

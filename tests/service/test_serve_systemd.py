@@ -13,6 +13,9 @@ from tests.service.live import Service, wait_until
 from tests.sim.runs import meta, samples
 from tests.unit.cli import one_error_line, prctl
 
+#: multi-process: the service under systemd's protocol
+pytestmark = pytest.mark.slow
+
 #: WATCHDOG_USEC of the shared service (conftest): pings are due every 0.5 s
 INTERVAL_S = 0.5
 

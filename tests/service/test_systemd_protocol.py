@@ -12,6 +12,9 @@ import pytest
 
 from prctl.service.systemd import Notifier, listen_sockets
 
+#: multi-process: systemd's notify and socket protocol
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture
 def notify_socket(tmp_path: Path) -> tuple[socket.socket, str]:

@@ -10,6 +10,9 @@ from prctl.service.systemd import Notifier
 from prctl.service.watchdog import Pinger, WatchedBoard
 from tests.unit.fakeboard import FakeBoard
 
+#: wall time: watchdog pings
+pytestmark = pytest.mark.slow
+
 
 class Recorder(Notifier):
     def __init__(self) -> None:

@@ -19,6 +19,9 @@ from prctl.replay import replay
 from tests.sim.runs import run_cli
 from tests.unit.cli import one_error_line, prctl
 
+#: whole moves and figures through the command line
+pytestmark = pytest.mark.slow
+
 NOISE_V = 0.005
 
 

@@ -8,12 +8,17 @@ import time
 import warnings
 from pathlib import Path
 
+import pytest
+
 from prctl.records.listing import recent_runs
 from prctl.records.reader import load_run
 from tests.service.live import MOVE_TIME, THESIS, Service
 from tests.sim.runs import LiveRun, meta, run_cli
 from tests.tmpfs import fill, tmpfs
 from tests.unit.cli import one_error_line
+
+#: wall-time moves on a full tmpfs
+pytestmark = pytest.mark.slow
 
 #: room for a record's start (table.csv, legacy/, meta.json and its reservation)
 DISK = "2m"

@@ -29,6 +29,9 @@ from tests.sim.faults import FAULT_ENDS, FaultEnd
 from tests.sim.runs import meta, run_cli
 from tests.unit.cli import one_error_line, prctl
 
+#: identification experiments, whole
+pytestmark = pytest.mark.slow
+
 NOISE = "noise=0.002"
 INCH = 0.0254
 #: what a lab knows from the nameplate (SI units); the experiment measures the rest

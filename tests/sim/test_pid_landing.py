@@ -9,6 +9,9 @@ import pytest
 from prctl.config import load_rig
 from prctl.tune.landing import LANDED_COUNTS, PLANTS, TARGETS, land, model_tuned
 
+#: many whole moves
+pytestmark = pytest.mark.slow
+
 
 @pytest.mark.parametrize("plant", sorted(PLANTS))
 def test_gains_from_the_plants_model_land_every_set_point_within_two_counts(plant: str) -> None:

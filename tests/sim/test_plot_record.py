@@ -14,6 +14,9 @@ from prctl.figures.render import run_figures
 from prctl.records.reader import load_run
 from tests.sim.runs import meta, run_cli, samples
 
+#: whole moves and figures through the command line
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def plotted(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:

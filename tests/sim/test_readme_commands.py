@@ -24,6 +24,9 @@ from pathlib import Path
 
 import pytest
 
+#: every README command, run as written
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).parents[2]
 DOCS = ("README.md", "hal/README.md", "systemd/README.md")
 #: (doc, how the command starts, why it is not run here)

@@ -15,7 +15,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.sim.test_terminal import Terminal
+
+#: whole moves through the command line
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).parents[2]
 PROMPT_END = "[y/N]: "

@@ -29,6 +29,9 @@ from tests.sim.runs import (
 )
 from tests.unit.cli import one_error_line
 
+#: wall-time moves with faults
+pytestmark = pytest.mark.slow
+
 FAULT_AT_S = 1.0  # after the board opens; in virtual time the loop starts 10 ms later
 
 

@@ -14,6 +14,9 @@ from prctl.records.schema import COLUMNS
 from tests.sim.runs import INCH, PROTOTYPE_MOVE, meta, run_cli, samples
 from tests.unit.cli import one_error_line, prctl
 
+#: wall-time moves
+pytestmark = pytest.mark.slow
+
 TABLE_TICKS, SETTLE_TICKS = 361, 100
 
 

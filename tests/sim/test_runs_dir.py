@@ -12,6 +12,9 @@ from tests.sim.runs import run_cli
 from tests.tmpfs import tmpfs
 from tests.unit.cli import one_error_line, prctl
 
+#: whole moves through the command line
+pytestmark = pytest.mark.slow
+
 
 def refused(runs: Path) -> str:
     """`prctl run` into `runs`: exit 2, one line, nothing measured or printed."""

@@ -24,6 +24,9 @@ import pytest
 
 from tests.sim.runs import LONG_MOVE, LONG_POINT, RUN, SHORT_MOVE
 
+#: wall-time moves in a real terminal
+pytestmark = pytest.mark.slow
+
 #: a move long enough for the view to draw frames and for keys typed after the first to
 #: arrive mid-move; and one that lasts until the Ctrl-C; both on the patient rig
 VIEWED_MOVE = (*LONG_POINT, *SHORT_MOVE)

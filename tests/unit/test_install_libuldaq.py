@@ -12,6 +12,11 @@ import os
 import subprocess
 from pathlib import Path
 
+import pytest
+
+#: the install script, run whole
+pytestmark = pytest.mark.slow
+
 SCRIPT = Path(__file__).parents[2] / "scripts" / "install-libuldaq.sh"
 
 

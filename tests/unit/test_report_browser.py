@@ -12,9 +12,14 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import pytest
+
 from prctl.figures.render import render_run
 from prctl.records.reader import load_run
 from tests.synthrun import MakeRun
+
+#: headless chromium
+pytestmark = pytest.mark.slow
 
 #: writes each image's natural width and whether it finished loading into the DOM,
 #: once the page (and so every image) has loaded

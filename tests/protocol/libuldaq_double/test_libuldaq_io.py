@@ -7,7 +7,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.protocol.libuldaq_double.child import SERIAL, log_lines, run
+
+#: builds and symbol-checks the libuldaq double
+pytestmark = pytest.mark.slow
 
 
 def test_exports_exactly_the_functions_the_wrapper_uses(lib_dir: Path) -> None:
