@@ -20,6 +20,9 @@ from tests.protocol.serial_bridge_session import rig_with
 from tests.protocol.simavr_board import Built
 from tests.protocol.test_contract_serial import TOLERANCE_V
 
+#: the firmware on the simulated AVR, in wall time
+pytestmark = pytest.mark.slow
+
 #: the contract holds a board's reported ranges to the rig's: this rig declares the
 #: ATmega328P bridge's own A/D, 10-bit over ±5.12 V (PROTOCOL.md, HELLO)
 AVR_OWN_RIG = rig_with(ai_bits=10, ai_range=["-5.12 V", "5.12 V"])

@@ -21,6 +21,9 @@ from tests.protocol.serial_bridge_session import AVR_RIG, exchange
 from tests.protocol.serial_examples import ex
 from tests.protocol.simavr_board import Built
 
+#: the firmware on the simulated AVR, in wall time
+pytestmark = pytest.mark.slow
+
 #: PROTOCOL.md's table: wire and device, at 1 Mbaud, s
 BUDGET_S = {"hello": 0.55e-3, "exchange": 0.76e-3, "zero": 0.25e-3}
 REPLY_LEN = {"hello": 35, "exchange": 20, "zero": 8}

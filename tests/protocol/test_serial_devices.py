@@ -49,12 +49,14 @@ class Device:
     outputs: Callable[[], tuple[float, float]]
 
 
-@pytest.fixture(params=["emulator", "firmware"])
-def device(request: pytest.FixtureRequest, simavr_built: Built, tmp_path: Path) -> Iterator[Device]:
+@pytest.fixture(params=["emulator", pytest.param("firmware", marks=pytest.mark.slow)])
+def device(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[Device]:
     if request.param == "emulator":
         with SerialEmulator(AVR_RIG, MonotonicClock()) as emulator:
             yield Device("emulator", emulator.path, rig_hello(AVR_RIG), lambda: emulator.outputs)
     else:
+        # built only for the firmware's cases (slow: the make and the simulated AVR)
+        simavr_built: Built = request.getfixturevalue("simavr_built")
         with SimulatedBridge(
             AVR_RIG, simavr_built.program, simavr_built.firmware, tmp_path / "dac.log"
         ) as bridge:

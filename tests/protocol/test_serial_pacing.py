@@ -23,6 +23,9 @@ from tests.protocol.serial_bridge_session import AVR_RIG, set_watchdog, set_watc
 from tests.protocol.serial_examples import PACED, ex, ref_frame
 from tests.protocol.simavr_board import Built
 
+#: the firmware on the simulated AVR, in wall time
+pytestmark = pytest.mark.slow
+
 QUEUE, START, ROWS = 0x05, 0x06, 0x07
 UNDERRUN = 0x08
 ZERO_CODES = (2048, 2048)

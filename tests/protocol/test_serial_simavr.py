@@ -38,6 +38,9 @@ from tests.sim.runs import (
     samples,
 )
 
+#: the firmware on the simulated AVR, in wall time
+pytestmark = pytest.mark.slow
+
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "simavr_board.py"
 ZERO_CODES = (2048, 2048)
 #: the 10-bit A/D's step (PROTOCOL.md, Scaling)
@@ -118,7 +121,6 @@ def test_the_timestamp_counts_the_avrs_microseconds(simavr_built: Built, tmp_pat
     assert stamps[2] - stamps[1] > 1e-3  # a round trip apart at least
 
 
-@pytest.mark.slow
 def test_a_move_over_the_firmware_lands_as_on_sim(tmp_path: Path, avr_rig: str) -> None:
     sim_result, sim_dir = run_cli(tmp_path / "sim", "--virtual-time", rig=avr_rig)
     assert sim_result.returncode == 0 and sim_dir is not None, sim_result.stderr
@@ -141,7 +143,6 @@ def test_a_move_over_the_firmware_lands_as_on_sim(tmp_path: Path, avr_rig: str) 
         assert_lands_as_on_sim(m["error_pu"], meta(sim_dir)["error_pu"])
 
 
-@pytest.mark.slow
 def test_killing_prctl_run_mid_move_the_firmware_zeroes_by_itself(
     tmp_path: Path, avr_rig: str
 ) -> None:
