@@ -18,6 +18,7 @@ from typing import Any
 import pytest
 
 from prctl.boards.serial.discover import NO_BRIDGE, bridge_ports
+from prctl.boards.sim.board import NO_SIM_PACER
 from tests.doubles.libuldaq import harness
 
 SERIAL = "01ABCDEF"
@@ -92,7 +93,10 @@ def test_boards_lists_the_simulator_each_mcc_device_and_the_serial_ports() -> No
         "url": "sim://",
         "description": "the simulated board: the rig's plant physics, no hardware",
         "problem": None,
+        "cannot_pace": NO_SIM_PACER,
     }
+    assert listing[1]["url"] == "sim://?pacing=board"
+    assert listing[1]["cannot_pace"] is None
     mcc = [e for e in listing if e["kind"] == "uldaq"]
     assert [(e["url"], e["problem"]) for e in mcc] == [
         (f"uldaq://{SERIAL}", None),
@@ -126,6 +130,9 @@ def test_boards_in_words_gives_each_url_and_problem() -> None:
     proc = with_fake("boards", env={"FAKE_ULDAQ_AI_CHANNELS": "2"})
     out = harness.assert_ok(proc).splitlines()
     assert out[0].split() == ["sim://", "the", "simulated", "board:", *out[0].split()[4:]]
+    assert out[1].split()[:3] == ["pacing:", "host", "only"]
+    paced = out.index(next(line for line in out if line.startswith("sim://?pacing=board ")))
+    assert out[paced + 1].split()[:4] == ["pacing:", "board", "or", "host"]
     mcc = next(i for i, line in enumerate(out) if line.startswith(f"uldaq://{SERIAL} "))
     assert out[mcc + 1].strip().startswith("! cannot run rig prototype: it has 2 single-ended")
 

@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from prctl.boards.base import BoardBase, after_zeroing, clamp_outputs, zero_with_retries
+from prctl.boards.paced import check_table
 from prctl.errors import BoardError, BoardTimeoutError
 
 
@@ -124,3 +127,28 @@ def test_an_error_says_why_zeroing_failed_too() -> None:
     assert str(failed) == (
         "reading A/D channel 1: DEAD_DEV; zeroing the outputs failed too (DEAD_DEV)"
     )
+
+
+def test_a_board_that_says_nothing_cannot_pace_and_says_why() -> None:
+    board = Recording()
+    refusal = board.pacing_refusal(0.01, 300)
+    assert refusal is not None and "cannot pace this board" in refusal
+    with pytest.raises(BoardError, match="cannot pace this board"):
+        board.start_paced(np.zeros((3, 2)), 0.01)
+
+
+@pytest.mark.parametrize(
+    ("table", "why"),
+    [
+        (np.zeros((3, 3)), r"\(n, 2\)"),
+        (np.zeros((0, 2)), r"\(n, 2\)"),
+        (np.array([[0.0, math.nan], [0.0, 0.0]]), "finite"),
+        (np.array([[0.0, 0.0], [1.0, 0.0]]), "end with at least one 0 V"),
+    ],
+)
+def test_a_paced_table_is_checked_before_a_board_plays_it(
+    table: NDArray[np.float64], why: str
+) -> None:
+    with pytest.raises(BoardError, match=why):
+        check_table(table)
+    check_table(np.array([[1.0, -1.0], [0.0, 0.0]]))

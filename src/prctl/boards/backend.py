@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
+from prctl.boards.paced import NO_PACER
+
 if TYPE_CHECKING:
     from prctl.boards.base import Board
     from prctl.boards.registry import BoardUrl
@@ -32,6 +34,9 @@ class Capabilities:
     #: it follows the clock it is opened with (it integrates its plant up to `now()`),
     #: so a `VirtualClock` can drive it (`--virtual-time`); hardware keeps real time
     follows_clock: bool = False
+    #: it may play a table on the board's own clock (`prctl.boards.paced`); whether an
+    #: opened board can, at a given rate, is its `pacing_refusal`
+    pacing: bool = False
 
 
 @dataclass(frozen=True)
@@ -42,6 +47,9 @@ class FoundBoard:
     url: str | None
     description: str
     problem: str | None = None
+    #: None when the board can play a table on its own clock (`prctl.boards.paced`),
+    #: else why not (`prctl boards` shows it)
+    cannot_pace: str | None = NO_PACER
 
 
 class Backend(Protocol):

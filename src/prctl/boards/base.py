@@ -12,6 +12,10 @@ from dataclasses import dataclass
 from types import TracebackType
 from typing import Protocol, TypeVar
 
+import numpy as np
+from numpy.typing import NDArray
+
+from prctl.boards.paced import NO_PACER, PacedPlayback
 from prctl.closing import Closing
 from prctl.errors import BoardError
 
@@ -76,6 +80,19 @@ class Board(Protocol):
     def link_counts(self) -> dict[str, int]:
         """What the link to the device survived without failing, counted since it opened
         (meta.json's `board_counts`; empty for a backend with nothing to count)."""
+        ...
+
+    def pacing_refusal(self, period_s: float, samples: int) -> str | None:
+        """None when this board can play `samples` samples at `period_s` on its own clock
+        (`prctl.boards.paced`), else why not, in words for the user (no AO pacer on
+        this device, the rate out of its range ...)."""
+        ...
+
+    def start_paced(self, table_v: NDArray[np.float64], period_s: float) -> PacedPlayback:
+        """Upload `table_v` ((n, 2) D/A volts, already clamped, ending with at least one
+        row of 0 V) and start playing it at `period_s`, with A/D scans of the four
+        channels on the same clock. `BoardError` when the board refuses or fails; only
+        after `pacing_refusal` said None."""
         ...
 
     def close(self) -> None: ...
@@ -146,6 +163,15 @@ class BoardBase(Closing):
 
     def link_counts(self) -> dict[str, int]:
         return {}
+
+    def pacing_refusal(self, period_s: float, samples: int) -> str | None:
+        """Cannot pace unless a backend says it can (`Capabilities.pacing`)."""
+        del period_s, samples
+        return NO_PACER
+
+    def start_paced(self, table_v: NDArray[np.float64], period_s: float) -> PacedPlayback:
+        del table_v, period_s
+        raise BoardError(NO_PACER)
 
     def _release(self) -> None:
         """Free the device; called by `close` after the outputs are zeroed."""

@@ -29,3 +29,12 @@ def boards(
         typer.echo(f"{entry.url or entry.kind:<{width}}  {entry.description}")
         if entry.problem:
             typer.echo(f"{'':<{width}}  ! {entry.problem}")
+        elif entry.url is not None:
+            typer.echo(f"{'':<{width}}  pacing: {_pacing(entry.cannot_pace)}")
+
+
+def _pacing(cannot_pace: str | None) -> str:
+    """Who can keep the time of a move on this board (`prctl run --pacing`)."""
+    if cannot_pace is None:
+        return "board or host (it can play the table on its own clock)"
+    return f"host only ({cannot_pace})"

@@ -2,7 +2,8 @@
 
 The pings prove that the thread which drives the board is alive: it pings while idle
 (between waits for work) and during a move through `WatchedBoard`, whose every
-`read_inputs` (each start-pose sample, each tick) pings when one is due. A move stuck
+`read_inputs` (each start-pose sample, each tick) and every paced poll pings when one
+is due. A move stuck
 in a board call therefore stops the pings and systemd restarts the service (whose
 `ExecStopPost` zeroes the outputs), while a healthy move costs one clock read a tick.
 """
@@ -12,7 +13,11 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+import numpy as np
+from numpy.typing import NDArray
+
 from prctl.boards.base import Board, BoardBase, BoardInfo, Inputs
+from prctl.boards.paced import PacedPlayback, PacedRows
 from prctl.service.systemd import Notifier
 
 
@@ -69,5 +74,31 @@ class WatchedBoard(BoardBase):
     def link_counts(self) -> dict[str, int]:
         return self._board.link_counts()
 
+    def pacing_refusal(self, period_s: float, samples: int) -> str | None:
+        return self._board.pacing_refusal(period_s, samples)
+
+    def start_paced(self, table_v: NDArray[np.float64], period_s: float) -> PacedPlayback:
+        return _WatchedPlayback(self._board.start_paced(table_v, period_s), self._ping)
+
     def _release(self) -> None:
         self._board.close()
+
+
+class _WatchedPlayback:
+    """A paced playback whose every `poll` (the board-paced player's heartbeat) pings."""
+
+    def __init__(self, playback: PacedPlayback, ping: Callable[[], None]) -> None:
+        self._playback = playback
+        self._ping = ping
+        self.rate_hz = playback.rate_hz
+
+    def poll(self) -> PacedRows:
+        self._ping()
+        return self._playback.poll()
+
+    @property
+    def finished(self) -> bool:
+        return self._playback.finished
+
+    def stop(self) -> None:
+        self._playback.stop()

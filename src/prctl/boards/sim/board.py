@@ -23,19 +23,30 @@ import math
 import random
 from typing import NoReturn
 
+import numpy as np
+from numpy.typing import NDArray
+
 from prctl.boards.backend import Capabilities, FoundBoard
 from prctl.boards.base import BoardBase, BoardInfo, Inputs
+from prctl.boards.paced import check_table
 from prctl.boards.registry import BoardUrl
 from prctl.boards.sim.faults import FAULTS, Hook
 from prctl.boards.sim.options import SimOptions, parse_sim_options
+from prctl.boards.sim.paced import SimPlayback
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import BoardError
 from prctl.plant import Plant
 from prctl.plant.electronics import Converter, motor_volts
 
-#: a simulation, on the clock it is given: a `VirtualClock` runs a move as fast as it goes
-CAPABILITIES = Capabilities(simulated=True, follows_clock=True)
+#: a simulation, on the clock it is given: a `VirtualClock` runs a move as fast as it goes;
+#: it paces a table on its own clock when its URL says `pacing=board`
+CAPABILITIES = Capabilities(simulated=True, follows_clock=True, pacing=True)
+#: why a `sim://` without `pacing=board` cannot pace
+NO_SIM_PACER = (
+    "this simulated board has no pacer, as a board without an AO pacer "
+    "(give it one with sim://?pacing=board)"
+)
 
 
 def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> SimBoard:
@@ -45,7 +56,10 @@ def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> SimBoard:
 def discover(rig: RigConfig) -> list[FoundBoard]:
     del rig  # any rig has its simulator
     description = "the simulated board: the rig's plant physics, no hardware"
-    return [FoundBoard("sim", "sim://", description)]
+    return [
+        FoundBoard("sim", "sim://", description, cannot_pace=NO_SIM_PACER),
+        FoundBoard("sim", "sim://?pacing=board", description + ", with a pacer", cannot_pace=None),
+    ]
 
 
 class SimBoard(BoardBase):
@@ -68,6 +82,7 @@ class SimBoard(BoardBase):
         self._fault = None if fault is None else FAULTS[fault.kind]
         self._fault_at = math.inf if fault is None else self._opened + fault.at
         self._fault_acted = False
+        self._playback: SimPlayback | None = None
         self._info = BoardInfo(
             backend="sim",
             product=f"simulated PR rig ({rig.name})",
@@ -95,21 +110,77 @@ class SimBoard(BoardBase):
         return self._options.plant
 
     def read_inputs(self) -> Inputs:
+        self._refuse_while_playing("read the A/D")
         self._call(Hook.READ)
+        return self._scan()
+
+    def write_outputs(self, ao0_v: float, ao1_v: float) -> None:
+        self._refuse_while_playing("write the D/A")
+        self._call(Hook.WRITE)
+        self._set_outputs(ao0_v, ao1_v)
+
+    def zero(self) -> None:
+        """0 V on both D/A outputs: a D/A write like any other (`ao-error` fails it too);
+        a table playing is stopped first."""
+        if self._playback is not None:
+            self._playback.stop()
+            self._playback = None
+            return
+        self.write_outputs(0.0, 0.0)
+
+    # paced playback (`sim.paced`)
+
+    def pacing_refusal(self, period_s: float, samples: int) -> str | None:
+        if not self._options.pacer:
+            return NO_SIM_PACER
+        if not (math.isfinite(period_s) and period_s > 0 and samples > 0):
+            return f"cannot pace {samples} samples at a period of {period_s!r} s"
+        return None
+
+    def start_paced(self, table_v: NDArray[np.float64], period_s: float) -> SimPlayback:
+        refusal = self.pacing_refusal(period_s, len(table_v))
+        if refusal is not None:
+            raise BoardError(refusal)
+        check_table(table_v)
+        self._refuse_while_playing("start another paced playback")
+        self._call(Hook.WRITE)
+        # The scan starts on the plant's time, so its first sample sees the rig as it is.
+        self._playback = SimPlayback(self, self._clock, table_v, period_s, self._t_plant)
+        return self._playback
+
+    def play_sample(self, at: float, advance_s: float, out: tuple[float, float]) -> Inputs:
+        if advance_s > 0 and not (self._motor_volts == (0.0, 0.0) and self._plant.at_rest):
+            self._plant.advance(*self._motor_volts, advance_s)
+        self._t_plant = at
+        self._act(Hook.PLANT, at)
+        self._act(Hook.READ, at)
+        inputs = self._scan()
+        self._act(Hook.WRITE, at)
+        self._set_outputs(*out)
+        return inputs
+
+    def poll_call(self) -> None:
+        self._ensure_open()
+        self._act(Hook.CALL)
+
+    def write_zero(self) -> None:
+        self._call(Hook.WRITE)
+        self._set_outputs(0.0, 0.0)
+
+    def _refuse_while_playing(self, what: str) -> None:
+        if self._playback is not None and self._playback.playing:
+            raise BoardError(f"cannot {what} while a paced playback plays; stop it first")
+
+    def _scan(self) -> Inputs:
         pots = self._frozen_pots if self._frozen_pots is not None else self._pot_volts()
         adc = self._adc.convert
         return (adc(self._ao[0]), adc(pots[0]), adc(self._ao[1]), adc(pots[1]))
 
-    def write_outputs(self, ao0_v: float, ao1_v: float) -> None:
-        self._call(Hook.WRITE)
+    def _set_outputs(self, ao0_v: float, ao1_v: float) -> None:
         if not (math.isfinite(ao0_v) and math.isfinite(ao1_v)):
             raise BoardError(f"D/A values must be finite volts, got ({ao0_v!r}, {ao1_v!r})")
         self._ao = (self._dac.convert(ao0_v), self._dac.convert(ao1_v))
         self._motor_volts = motor_volts(self._options.plant, self._ao)
-
-    def zero(self) -> None:
-        """0 V on both D/A outputs: a D/A write like any other (`ao-error` fails it too)."""
-        self.write_outputs(0.0, 0.0)
 
     # what the faults do (`faults.Faulted`)
 
@@ -131,18 +202,19 @@ class SimBoard(BoardBase):
         self._follow_clock()
         self._act(hook)
 
-    def _due(self, hook: Hook) -> bool:
+    def _due(self, hook: Hook, at: float | None = None) -> bool:
+        """Whether the fault acts at `hook` by board time `at` (None: the clock's now)."""
         fault = self._fault
         return (
             fault is not None
             and fault.hook is hook
             and not (fault.once and self._fault_acted)
-            and self._clock.now() >= self._fault_at
+            and (self._clock.now() if at is None else at) >= self._fault_at
         )
 
-    def _act(self, hook: Hook) -> None:
-        """The fault's action, if it acts at `hook` and is due."""
-        if self._fault is not None and self._due(hook):
+    def _act(self, hook: Hook, at: float | None = None) -> None:
+        """The fault's action, if it acts at `hook` and is due by `at`."""
+        if self._fault is not None and self._due(hook, at):
             self._fault_acted = True
             self._fault.act(self)
 

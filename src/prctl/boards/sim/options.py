@@ -14,10 +14,13 @@ from prctl.text import shown
 
 FORM = (
     "sim://[?seed=INT][&noise=VOLTS][&plant=NAME|PATH.toml][&theta=ANGLE][&xoa=LENGTH]"
-    f"[&fault={'|'.join(FAULTS)}[&at=SECONDS]]; bare numbers: noise V, theta rad, "
-    "xoa in (the joint, default home), at s after the board opens (default 0)"
+    f"[&fault={'|'.join(FAULTS)}[&at=SECONDS]][&pacing=host|board]; bare numbers: "
+    "noise V, theta rad, xoa in (the joint, default home), at s after the board opens (default 0)"
 )
-OPTIONS = frozenset({"seed", "noise", "plant", "theta", "xoa", "fault", "at"})
+OPTIONS = frozenset({"seed", "noise", "plant", "theta", "xoa", "fault", "at", "pacing"})
+#: `pacing=`: whether the simulated board has a pacer (default host: none, as today's
+#: single-point boards, so that `--pacing auto` plays on the host's loop)
+PACINGS = ("host", "board")
 #: the potentiometers span +-5 V: noise beyond a volt is no reading at all (and 1e308
 #: would overflow the A/D's conversion)
 MAX_NOISE_V = 1.0
@@ -37,6 +40,8 @@ class SimOptions:
     plant: RigConfig  # the rig as the plant is (the rig itself unless overlaid)
     start: Pose
     fault: Fault | None
+    #: it can play a table on its own clock (`pacing=board`)
+    pacer: bool = False
 
 
 def parse_sim_options(url: BoardUrl, rig: RigConfig) -> SimOptions:
@@ -66,7 +71,17 @@ def parse_sim_options(url: BoardUrl, rig: RigConfig) -> SimOptions:
     problem = travel_problem(start, rig.theta.travel, rig.xoa.travel)
     if problem is not None:
         raise _error(url, problem)
-    return SimOptions(seed=seed, noise=noise, plant=plant, start=start, fault=_fault(url, opts))
+    pacing = opts.get("pacing", "host")
+    if pacing not in PACINGS:
+        raise _error(url, f"pacing must be host or board, got {shown(pacing)}")
+    return SimOptions(
+        seed=seed,
+        noise=noise,
+        plant=plant,
+        start=start,
+        fault=_fault(url, opts),
+        pacer=pacing == "board",
+    )
 
 
 def check_url(url: BoardUrl, rig: RigConfig) -> None:
