@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from prctl.boards.registry import BoardUrl
     from prctl.clock import Clock
     from prctl.config import RigConfig
-    from prctl.records.schema import Mode
+    from prctl.records.schema import Mode, Pacing
     from prctl.runner import AbortRequest, MoveOptions, PlannedMove, RunResult
     from prctl.runner.progress import ProgressCallback
 
@@ -88,6 +88,7 @@ def move_rig(
     describe: Callable[[PlannedMove], list[str]],
     question: str,
     mode: Mode = "feedforward",
+    pacing: Pacing = "auto",
     move_time: float | None = None,
     heading: tuple[str, ...] = (),
 ) -> RunResult:
@@ -128,6 +129,7 @@ def move_rig(
         try:
             settings = MoveOptions(
                 mode=mode,
+                pacing=pacing,
                 move_time=move_time,
                 rt_priority=setup.rt_priority,
                 runs_dir=setup.runs,

@@ -13,7 +13,7 @@ if TYPE_CHECKING:
     from prctl.clock import Clock
     from prctl.config import RigConfig
     from prctl.errors import PrctlError
-    from prctl.records.schema import Mode
+    from prctl.records.schema import Mode, Pacing
     from prctl.service.client import ServiceClient
 
 RIG_HELP = "a shipped rig name (prototype, model) or a path to a rig TOML file"
@@ -106,6 +106,21 @@ def mode(text: str) -> Mode:
         if text.lower() == known:
             return known
     raise ConfigError(f"unknown mode {text!r}; choose {' or '.join(MODES)}", key="--mode")
+
+
+def pacing(text: str, mode: Mode) -> Pacing:
+    """`--pacing`, in any case; `board` with `--mode pid` refused (PID is host-paced)."""
+    from prctl.errors import ConfigError
+    from prctl.records.schema import PACINGS
+    from prctl.runner.pacing import pid_refusal
+
+    chosen = next((known for known in PACINGS if text.lower() == known), None)
+    if chosen is None:
+        raise ConfigError(f"unknown pacing {text!r}; choose {', '.join(PACINGS)}", key="--pacing")
+    refused = pid_refusal(chosen, mode)
+    if refused is not None:
+        raise ConfigError(refused)
+    return chosen
 
 
 def connect(rig: str | None, socket: Path | None, timeout: float | None = None) -> ServiceClient:

@@ -26,6 +26,14 @@ def run(
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
+    pacing: Annotated[
+        str,
+        typer.Option(
+            "--pacing",
+            help="who keeps the time: board (the table played on the board's clock), host "
+            "(the host's loop) or auto (the board when it can pace; pid: the host)",
+        ),
+    ] = "auto",
     rt_priority: moving.RtPriorityOption = None,
     no_rt: moving.NoRtOption = False,
     move_time: Annotated[
@@ -52,6 +60,7 @@ def run(
     target = Target(point.x_m, point.y_m, point.x, point.y)
     duration = None if move_time is None else options.move_time(move_time)
     chosen_mode = options.mode(mode)
+    chosen_pacing = options.pacing(pacing, chosen_mode)
     setup = moving.check(config, "the move", board, runs_dir, yes, virtual_time, rt_priority, no_rt)
     url = setup.url.text
 
@@ -74,6 +83,7 @@ def run(
         describe=describe,
         question=f"start the move on the {_board_named(url)} to {point.typed()}?",
         mode=chosen_mode,
+        pacing=chosen_pacing,
         move_time=duration,
         heading=(point.describe(),),
     )

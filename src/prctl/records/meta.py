@@ -29,6 +29,7 @@ from prctl.records.schema import (
     Kind,
     Meta,
     Mode,
+    PacingMeta,
     PlannedMeta,
     ReachedMeta,
     RunStatus,
@@ -77,6 +78,7 @@ def initial_meta(
     settle_ticks: int,
     kind: Kind,
     identify: IdentifyMeta | None,
+    pacing: PacingMeta | None = None,
 ) -> Meta:
     """Everything known before the loop starts; `status` is `running`."""
     tr = table.trajectory
@@ -119,6 +121,8 @@ def initial_meta(
     meta["kind"] = kind
     if identify is not None:
         meta["identify"] = identify
+    if pacing is not None:
+        meta["pacing"] = pacing
     return meta
 
 
@@ -138,6 +142,7 @@ def final_meta(
     board_counts: dict[str, int],
     outputs_zeroed: bool,
     problems: list[str],
+    pacing: PacingMeta | None = None,
 ) -> Meta:
     """The record at the end: `meta` with the outcome filled in (a new dict).
 
@@ -162,6 +167,8 @@ def final_meta(
     done["board_counts"] = board_counts
     done["outputs_zeroed"] = outputs_zeroed
     done["problems"] = problems
+    if pacing is not None:
+        done["pacing"] = pacing
     done["times"] = meta["times"] | {"ended": now_iso()}
     return done
 

@@ -21,6 +21,9 @@ T = TypeVar("T")
 
 Mode = Literal["feedforward", "pid"]
 MODES: tuple[Mode, ...] = get_args(Mode)
+#: who keeps the time of a run (`prctl run --pacing`): `auto` asks for the board, else the host
+Pacing = Literal["auto", "board", "host"]
+PACINGS: tuple[Pacing, ...] = get_args(Pacing)
 
 #: a tick's phase, stored in the sample buffer as its index here
 MOVE, SETTLE = 0, 1
@@ -135,6 +138,22 @@ class SettleMeta(TypedDict):
     tolerance: dict[str, float]
 
 
+class PacingMeta(TypedDict):
+    """Who kept the time: `used` (board or host), as `requested`, and `why`. A board-paced
+    run adds the rate the board set and how late the host's polls were (its rows are
+    on the board's clock, so their own lateness is 0)."""
+
+    used: Literal["board", "host"]
+    requested: Pacing
+    why: str
+    rate_hz: NotRequired[float]
+    poll_period_s: NotRequired[float]
+    polls: NotRequired[int]
+    poll_lateness_p50_s: NotRequired[float | None]
+    poll_lateness_p99_s: NotRequired[float | None]
+    poll_lateness_max_s: NotRequired[float | None]
+
+
 class TimingMeta(TypedDict):
     period_s: float
     ticks: int
@@ -237,6 +256,8 @@ class Meta(TypedDict):
     #: absent in records older than `prctl identify`: a move
     kind: NotRequired[Kind]
     identify: NotRequired[IdentifyMeta]
+    #: absent in records older than board pacing: the host kept the time
+    pacing: NotRequired[PacingMeta]
 
 
 #: the meta.json keys the figures and summaries cannot do without (dotted: nested objects)

@@ -9,7 +9,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from prctl.records.schema import Meta, PlannedMeta, RunStatus, StartMeta, missing_as_none
+from prctl.records.schema import (
+    Meta,
+    PacingMeta,
+    PlannedMeta,
+    RunStatus,
+    StartMeta,
+    missing_as_none,
+)
 from prctl.units import shown_length, typed_length_unit
 
 #: how to obtain real time when the kernel refused it, appended to the summary's line
@@ -54,6 +61,23 @@ def plan_lines(start: StartMeta, planned: PlannedMeta, mode: str, unit: str) -> 
     ]
 
 
+def pacing_line(pacing: PacingMeta) -> str:
+    """Who kept the time and why; board-paced, the rate set and how late the polls were."""
+    line = f"pacing: {pacing['used']} ({pacing['requested']}: {pacing['why']})"
+    rate = missing_as_none(lambda: pacing["rate_hz"])
+    if rate is not None:
+        late = [
+            missing_as_none(lambda: pacing["poll_lateness_p50_s"]),
+            missing_as_none(lambda: pacing["poll_lateness_p99_s"]),
+            missing_as_none(lambda: pacing["poll_lateness_max_s"]),
+        ]
+        line += (
+            f", {rate:g} Hz set; polls late p50 {_ms(late[0])}, p99 {_ms(late[1])}, "
+            f"max {_ms(late[2])}"
+        )
+    return line
+
+
 def summary_lines(meta: Meta) -> list[str]:
     """The closing summary of a run from its final `meta.json`."""
     timing = meta["timing"]
@@ -66,6 +90,9 @@ def summary_lines(meta: Meta) -> list[str]:
         f"mode {meta['mode']}, {timing['ticks']} ticks of {timing['period_s'] * 1e3:g} ms "
         f"({timing['table_ticks']} table + {timing['settle_ticks']} settle planned)",
     ]
+    pacing = missing_as_none(lambda: meta["pacing"])
+    if pacing is not None:
+        lines.append(pacing_line(pacing))
     final = missing_as_none(lambda: meta["final"])
     if final is not None:
         lines.append(

@@ -19,6 +19,7 @@ from prctl.records.recording import Recording
 from prctl.records.schema import IdentifyMeta, Kind, Meta
 from prctl.runner.abort import AbortRequest
 from prctl.runner.move_types import MoveOptions, PlannedMove
+from prctl.runner.pacing import PacingChoice
 from prctl.runner.progress import ProgressCallback
 
 
@@ -41,11 +42,12 @@ class RunContext:
     #: per table tick, where frozen pots mean a dead sensor (None: a move's rule,
     #: see `SafetyMonitor`)
     must_move: list[bool] | None = None
+    #: who keeps the time, decided before the confirmation (None: the host, unasked)
+    pacing: PacingChoice | None = None
 
     @property
     def settle_ticks(self) -> int:
-        control = self.rig.control
-        return round(control.settle_time / control.period)
+        return settle_ticks(self.rig)
 
     @property
     def ticks(self) -> int:
@@ -67,6 +69,7 @@ class RunContext:
             settle_ticks=self.settle_ticks,
             kind=self.kind,
             identify=self.identify,
+            pacing=None if self.pacing is None else self.pacing.as_meta(),
         )
 
     def open_record(self) -> Recording:
@@ -78,3 +81,9 @@ class RunContext:
             self.running_meta(),
             self.ticks,
         )
+
+
+def settle_ticks(rig: RigConfig) -> int:
+    """The periods of the settle that follows a table."""
+    control = rig.control
+    return round(control.settle_time / control.period)

@@ -23,6 +23,7 @@ from prctl.records.schema import (
     ErrorMeta,
     FinalMeta,
     Meta,
+    PacingMeta,
     ReachedMeta,
     RunStatus,
     SettleMeta,
@@ -113,6 +114,8 @@ class Played:
     #: D/A samples clipped per axis (theta, xoa)
     clipped: tuple[int, int]
     rt: RtReport
+    #: who kept the time and, board-paced, the rate and the polls' lateness
+    pacing: PacingMeta | None = None
 
 
 def final_meta_of(
@@ -169,6 +172,7 @@ def final_meta_of(
         board_counts=ctx.board.link_counts(),
         outputs_zeroed=ending.outputs_zeroed,
         problems=ending.problems,
+        pacing=played.pacing,
     )
 
 

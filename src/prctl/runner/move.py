@@ -15,21 +15,25 @@ snapshot.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Protocol
 
 from prctl.boards.base import Board
 from prctl.clock import Clock
 from prctl.config import RigConfig
 from prctl.errors import MoveCancelledError, MoveDeclinedError
 from prctl.plan.moveplan import plan_table
+from prctl.records.recording import Recording
 from prctl.records.schema import Kind
 from prctl.runner.abort import AbortRequest
-from prctl.runner.context import RunContext
+from prctl.runner.context import RunContext, settle_ticks
 from prctl.runner.control import ControlLaw, control_law
 from prctl.runner.ending import Ending, Played, final_meta_of
 from prctl.runner.loop import FixedRateLoop
 from prctl.runner.move_types import MoveOptions, PlannedMove, Prepared, RunResult, Target
+from prctl.runner.paced import TAIL_SAMPLES, BoardPacedPlayer
+from prctl.runner.pacing import choose_pacing
 from prctl.runner.progress import Progress, ProgressCallback
-from prctl.runner.rt import fifo_only, realtime
+from prctl.runner.rt import RtReport, fifo_only, realtime
 from prctl.runner.start import StartPose, measure_start
 from prctl.runner.tick import MoveTick
 
@@ -81,6 +85,9 @@ def run_table(
     prepared = plan(start)
     table = prepared.table
     planned = PlannedMove(start=start, table=table, target=prepared.target, mode=options.mode)
+    # Decided before the question, so that a refusal (exit 2) leaves nothing to confirm.
+    samples = table.trajectory.ticks + settle_ticks(rig) + TAIL_SAMPLES
+    pacing = choose_pacing(options.pacing, options.mode, board, rig.control.period, samples)
     notify(Progress("planned", ticks=table.trajectory.ticks))
     if options.confirm is not None and not options.confirm(planned):
         raise MoveDeclinedError("move declined; nothing moved")
@@ -97,6 +104,7 @@ def run_table(
         kind=kind,
         identify=prepared.identify,
         must_move=prepared.must_move,
+        pacing=pacing,
     )
     return _play(ctx)
 
@@ -106,24 +114,23 @@ def _ignore(_progress: Progress) -> None:
 
 
 def _play(ctx: RunContext) -> RunResult:
-    """The table on the fixed-rate loop, one `MoveTick` a period, into the run's record."""
-    control = ctx.rig.control
+    """The table on its player (the host's fixed-rate loop, or the board's clock) into
+    the run's record."""
     law = control_law(ctx.rig, ctx.planned.table, ctx.settle_ticks, ctx.options.mode)
+    board_paced = ctx.pacing is not None and ctx.pacing.used == "board"
     with ctx.open_record() as record:
-        loop = FixedRateLoop(
-            ctx.clock, control.period, control.max_overruns_in_row, control.max_gap
+        player: Player = (
+            BoardPacedPlayer(ctx, law, record) if board_paced else HostPaced(ctx, law, record)
         )
-        tick = MoveTick(ctx, law, loop, record)
         ending = Ending()
         helpers = [record.writer_thread_id, *ctx.options.helper_threads]
         with realtime(ctx.options.rt_priority, helpers) as rt:
             with ending.playing():
-                _run_loop(loop, law, tick, ctx.abort, ending)
+                player.play(ending)
             ending.zero_outputs(ctx.board)
         for lost in record.end_rows():
             ending.recording_failed(lost)
-        clipped = (tick.clipped[0], tick.clipped[1])
-        played = Played(loop.overruns, loop.skipped, loop.lateness_max, clipped, rt)
+        played = player.played(rt)
         done = record.finish(final_meta_of(ctx, record, law, played, ending))
     ctx.notify(Progress("done", run_dir=str(record.run_dir), status=ending.status))
     if ending.pending is not None:
@@ -131,14 +138,42 @@ def _play(ctx: RunContext) -> RunResult:
     return RunResult(ending.status, ending.reason, ending.exit_code, record.run_dir, done)
 
 
-def _run_loop(
-    loop: FixedRateLoop, law: ControlLaw, tick: MoveTick, abort: AbortRequest, ending: Ending
-) -> None:
-    """Run the loop to its end, or to an abort request; a settle whose joints have
-    landed ends the loop early, as a completed move."""
+class Player(Protocol):
+    def play(self, ending: Ending) -> None:
+        """Play the table to its end, or to an abort request (`ending` says so); a
+        trip or a fault raises."""
+        ...
 
-    def stop() -> bool:
-        return abort.is_set() or law.settled
+    def played(self, rt: RtReport) -> Played:
+        """What it counted, once it has played."""
+        ...
 
-    if not loop.run(law.schedule.ticks, tick, stop) and abort.is_set():
-        ending.abort_requested(abort)
+
+class HostPaced:
+    """The fixed-rate loop, one `MoveTick` a period."""
+
+    def __init__(self, ctx: RunContext, law: ControlLaw, record: Recording) -> None:
+        control = ctx.rig.control
+        self.ctx = ctx
+        self.law = law
+        self.loop = FixedRateLoop(
+            ctx.clock, control.period, control.max_overruns_in_row, control.max_gap
+        )
+        self.tick = MoveTick(ctx, law, self.loop, record)
+
+    def play(self, ending: Ending) -> None:
+        """A settle whose joints have landed ends the loop early, as a completed move."""
+        abort, law = self.ctx.abort, self.law
+
+        def stop() -> bool:
+            return abort.is_set() or law.settled
+
+        if not self.loop.run(law.schedule.ticks, self.tick, stop) and abort.is_set():
+            ending.abort_requested(abort)
+
+    def played(self, rt: RtReport) -> Played:
+        loop, clipped = self.loop, self.tick.clipped
+        pacing = None if self.ctx.pacing is None else self.ctx.pacing.as_meta()
+        return Played(
+            loop.overruns, loop.skipped, loop.lateness_max, (clipped[0], clipped[1]), rt, pacing
+        )

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from prctl.plan.inverse_model import CommandTable
-from prctl.records.schema import IdentifyMeta, Meta, Mode, RunStatus, TargetMeta
+from prctl.records.schema import IdentifyMeta, Meta, Mode, Pacing, RunStatus, TargetMeta
 from prctl.runner.start import StartPose
 
 
@@ -46,6 +46,8 @@ class PlannedMove:
 class MoveOptions:
     mode: Mode = "feedforward"
     move_time: float | None = None
+    #: who keeps the time (`runner.pacing`): auto takes the board when it can pace
+    pacing: Pacing = "auto"
     rt_priority: int | None = None
     runs_dir: Path = Path("runs")
     board_url: str = ""

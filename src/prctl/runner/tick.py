@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from prctl.records.buffer import SampleBuffer
 from prctl.records.recording import Recording
 from prctl.records.schema import PHASES, Column
 from prctl.runner.context import RunContext
 from prctl.runner.control import ControlLaw
+from prctl.runner.dac import DacScale
 from prctl.runner.loop import FixedRateLoop
 from prctl.runner.progress import Progress
 from prctl.runner.safety import SafetyMonitor
@@ -32,19 +34,11 @@ class MoveTick:
         # pot volts to joints (docs/design.md §2's Kc1, Kc2 and offsets)
         self.theta_gain, self.theta_offset = rig.theta.sensor_gain, rig.theta.sensor_offset
         self.xoa_gain, self.xoa_offset = rig.xoa.sensor_gain, rig.xoa.sensor_offset
-        self.amp = rig.daq.amp_gain
-        self.ao_low, self.ao_high = rig.daq.ao_range
-        self.clipped = [0, 0]
+        self.dac = DacScale(rig)
 
-    def _dac(self, axis: int, u: float) -> float:
-        volts = u / self.amp
-        if volts > self.ao_high:
-            self.clipped[axis] += 1
-            return self.ao_high
-        if volts < self.ao_low:
-            self.clipped[axis] += 1
-            return self.ao_low
-        return volts
+    @property
+    def clipped(self) -> list[int]:
+        return self.dac.clipped
 
     def __call__(self, k: int, t: float, lateness: float) -> None:
         now = self.now
@@ -73,8 +67,8 @@ class MoveTick:
             u_theta, u_xoa = self.law.command(k, theta, xoa)
             row[Column.u_theta_v] = u_theta
             row[Column.u_xoa_v] = u_xoa
-            ao0 = self._dac(0, u_theta)
-            ao1 = self._dac(1, u_xoa)
+            ao0 = self.dac.volts(0, u_theta)
+            ao1 = self.dac.volts(1, u_xoa)
             t_write = now()
             row[Column.compute_s] = t_write - t_compute
             self.board.write_outputs(ao0, ao1)
@@ -88,19 +82,32 @@ class MoveTick:
 
     def snapshot(self) -> Progress:
         """The latest published row as a `Progress`."""
-        row = self.samples.data[self.samples.count - 1]
-        return Progress(
-            stage=PHASES[int(row[Column.phase])],
-            tick=int(row[Column.k]),
-            ticks=self.law.schedule.ticks,
-            t_s=float(row[Column.t_s]),
-            theta_rad=float(row[Column.theta_rad]),
-            xoa_m=float(row[Column.xoa_m]),
-            theta_sp_rad=float(row[Column.theta_sp_rad]),
-            xoa_sp_m=float(row[Column.xoa_sp_m]),
-            ao0_v=float(row[Column.ao0_v]),
-            ao1_v=float(row[Column.ao1_v]),
-            lateness_max_s=self.loop.lateness_max or 0.0,
-            overruns=self.loop.overruns,
-            run_dir=self.run_dir,
+        return latest_progress(
+            self.samples,
+            self.law.schedule.ticks,
+            self.run_dir,
+            self.loop.lateness_max or 0.0,
+            self.loop.overruns,
         )
+
+
+def latest_progress(
+    samples: SampleBuffer, ticks: int, run_dir: str, lateness_max_s: float, overruns: int
+) -> Progress:
+    """The latest published row of `samples` as a `Progress` (either player's view)."""
+    row = samples.data[samples.count - 1]
+    return Progress(
+        stage=PHASES[int(row[Column.phase])],
+        tick=int(row[Column.k]),
+        ticks=ticks,
+        t_s=float(row[Column.t_s]),
+        theta_rad=float(row[Column.theta_rad]),
+        xoa_m=float(row[Column.xoa_m]),
+        theta_sp_rad=float(row[Column.theta_sp_rad]),
+        xoa_sp_m=float(row[Column.xoa_sp_m]),
+        ao0_v=float(row[Column.ao0_v]),
+        ao1_v=float(row[Column.ao1_v]),
+        lateness_max_s=lateness_max_s,
+        overruns=overruns,
+        run_dir=run_dir,
+    )

@@ -43,10 +43,7 @@ from prctl.plant.electronics import Converter, motor_volts
 #: it paces a table on its own clock when its URL says `pacing=board`
 CAPABILITIES = Capabilities(simulated=True, follows_clock=True, pacing=True)
 #: why a `sim://` without `pacing=board` cannot pace
-NO_SIM_PACER = (
-    "this simulated board has no pacer, as a board without an AO pacer "
-    "(give it one with sim://?pacing=board)"
-)
+NO_SIM_PACER = "sim:// has no pacer unless its URL gives it one (sim://?pacing=board)"
 
 
 def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> SimBoard:
