@@ -29,13 +29,17 @@ and tests/unit/test_contract_toy.py for the throwaway backend the tests register
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from prctl.boards import Board, open_board, parse_board_url, registry
 from prctl.boards.backend import Backend, Capabilities
+from prctl.boards.paced import PacedPlayback, PacedRows
 from prctl.clock import Clock, VirtualClock
 from prctl.config import RigConfig
 from prctl.errors import BoardError, BoardUrlError
@@ -57,6 +61,10 @@ class BoardFactory:
     #: how closely `applied` reproduces a written value (D/A and A/D resolution, noise)
     tolerance_v: float = 1e-6
     clock: Clock = field(default_factory=VirtualClock)
+    #: a URL of the scheme whose board plays a table on its own clock (`prctl.boards.paced`);
+    #: None for a backend that cannot, whose boards must then refuse pacing with a reason.
+    #: The paced tests poll on `clock`: a device on the wall clock gives a MonotonicClock.
+    paced_url: str | None = None
 
     def open(self, url: str | None = None) -> Board:
         return open_board(url or self.url, self.rig, self.clock)
@@ -202,3 +210,106 @@ def test_the_listing_names_the_scheme(board_factory: BoardFactory) -> None:
         # a URL it lists is one its own check takes, or says why it cannot be used
         if entry.url is not None and entry.problem is None:
             registry.check_board_url(entry.url, board_factory.rig)
+
+
+# The paced part: run against every backend that offers paced playback (`paced_url`);
+# a backend that does not must refuse it, saying why.
+
+
+def paced_table(rig: RigConfig, samples: int = 40) -> NDArray[np.float64]:
+    """A table inside the rig's D/A range, ending with two 0 V samples."""
+    low, high = rig.daq.ao_range
+    ramp = np.linspace(0.0, 1.0, samples - 2)
+    volts = np.zeros((samples, 2))
+    volts[:-2, 0] = ramp * high * 0.5
+    volts[:-2, 1] = ramp * low * 0.5
+    return volts
+
+
+def poll_all(clock: Clock, playback: PacedPlayback, limit_s: float = 30.0) -> list[PacedRows]:
+    """Every poll until the playback has finished (one every 10 ms of `clock`)."""
+    polls: list[PacedRows] = []
+    deadline = time.monotonic() + limit_s
+    while not playback.finished:
+        assert time.monotonic() < deadline, "the paced playback did not finish"
+        clock.sleep_until(clock.now() + 0.01)
+        polls.append(playback.poll())
+    return polls
+
+
+def test_a_board_that_cannot_pace_says_why(board_factory: BoardFactory) -> None:
+    period = board_factory.rig.control.period
+    with board_factory.open() as board:
+        refusal = board.pacing_refusal(period, 100)
+        if board_factory.paced_url is None:
+            assert isinstance(refusal, str) and refusal.strip()
+            with pytest.raises(BoardError):
+                board.start_paced(paced_table(board_factory.rig), period)
+            board_factory.assert_applied(board, (0.0, 0.0))
+    found = board_factory.backend.discover(board_factory.rig)
+    for entry in found:
+        assert entry.cannot_pace is None or entry.cannot_pace.strip()
+    if board_factory.paced_url is None:
+        assert all(entry.cannot_pace for entry in found)
+
+
+def test_a_paced_board_plays_the_whole_table_and_ends_at_0v(board_factory: BoardFactory) -> None:
+    url, rig = board_factory.paced_url, board_factory.rig
+    if url is None:
+        assert board_factory.backend.CAPABILITIES.pacing is False
+        return
+    assert board_factory.backend.CAPABILITIES.pacing is True
+    table = paced_table(rig)
+    period = rig.control.period
+    with board_factory.open(url) as board:
+        assert board.pacing_refusal(period, len(table)) is None
+        playback = board.start_paced(table, period)
+        assert playback.rate_hz == pytest.approx(1.0 / period, rel=1e-3)
+        polls = poll_all(board_factory.clock, playback)
+        firsts = [rows.first_index for rows in polls if len(rows)]
+        counts = [len(rows) for rows in polls if len(rows)]
+        assert firsts == [sum(counts[:i]) for i in range(len(counts))]  # contiguous, once
+        assert sum(counts) == len(table)
+        inputs = np.concatenate([rows.inputs for rows in polls])
+        outputs = np.concatenate([rows.outputs for rows in polls])
+        assert inputs.shape == (len(table), 4) and outputs.shape == (len(table), 2)
+        low, high = rig.daq.ai_range
+        assert np.all(np.isfinite(inputs)) and np.all((inputs >= low) & (inputs <= high))
+        np.testing.assert_allclose(outputs, table, atol=board_factory.tolerance_v)
+        playback.stop()
+        board_factory.assert_applied(board, (0.0, 0.0))
+
+
+def test_a_paced_table_stopped_midway_is_at_0v_at_once(board_factory: BoardFactory) -> None:
+    url, rig = board_factory.paced_url, board_factory.rig
+    if url is None:
+        assert board_factory.backend.CAPABILITIES.pacing is False
+        return
+    period = rig.control.period
+    table = paced_table(rig, 400)
+    with board_factory.open(url) as board:
+        playback = board.start_paced(table, period)
+        clock = board_factory.clock
+        clock.sleep_until(clock.now() + 20 * period)
+        playback.poll()
+        playback.stop()
+        board_factory.assert_applied(board, (0.0, 0.0))
+        playback.stop()  # idempotent
+        board_factory.assert_applied(board, (0.0, 0.0))
+        assert not playback.finished
+        # a table that does not end at 0 V is no table to leave a board alone with
+        with pytest.raises(BoardError, match="0 V"):
+            board.start_paced(table[:-2], period)
+
+
+def test_closing_a_playing_board_leaves_0v(board_factory: BoardFactory) -> None:
+    url, rig = board_factory.paced_url, board_factory.rig
+    if url is None:
+        assert board_factory.backend.CAPABILITIES.pacing is False
+        return
+    board = board_factory.open(url)
+    board.start_paced(paced_table(rig, 400), rig.control.period)
+    clock = board_factory.clock
+    clock.sleep_until(clock.now() + 10 * rig.control.period)
+    board.close()
+    board_factory.assert_applied(board, (0.0, 0.0))

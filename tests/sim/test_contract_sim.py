@@ -46,4 +46,5 @@ def board_factory(rig: RigConfig) -> BoardFactory:
         refused_url="sim://?noise=2",
         applied=applied,
         tolerance_v=loopback_tolerance(rig),
+        paced_url="sim://?seed=1&pacing=board",
     )
