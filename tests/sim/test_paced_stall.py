@@ -46,8 +46,9 @@ def test_a_stalled_host_changes_nothing_in_a_board_paced_move(tmp_path: Path) ->
     m, s = meta(run_dir), samples(run_dir)
     assert m["status"] == "completed" and m["outputs_zeroed"] is True
     complete(m, s)
-    # the host saw its stall, as poll lateness only
-    assert m["pacing"]["poll_lateness_max_s"] >= STALL_S - 0.01
+    # the host saw its stall, as poll lateness only (less the part of a 10 ms poll period
+    # already gone when the stop came)
+    assert m["pacing"]["poll_lateness_max_s"] >= STALL_S - 0.02
     assert m["timing"]["overruns"] == 0
     # the same move unstalled (in virtual time: the board's clock is all that counts)
     calm, calm_dir = run_cli(tmp_path / "calm", "--virtual-time", *PACED[:4])
