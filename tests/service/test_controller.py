@@ -10,6 +10,7 @@ import json
 import socket
 import threading
 from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -96,6 +97,19 @@ def snapshot() -> Iterator[Snapshot]:
     block.close()
 
 
+@contextmanager
+def serving(
+    rig: RigConfig, clock: VirtualClock, board: WatchedBoard, snapshot: Snapshot, runs: Path
+) -> Iterator[Controller]:
+    settings = MoveSettings(runs, "sim://")
+    publish = snapshot_publisher(snapshot)
+    ctl = Controller(rig, board, clock, Notifier({}), settings, on_status=publish)
+    ctl.start()
+    yield ctl
+    ctl.stop("test over", timeout=10)
+    assert not ctl.alive
+
+
 @pytest.fixture
 def controller(
     rig: RigConfig,
@@ -105,14 +119,8 @@ def controller(
     snapshot: Snapshot,
     tmp_path: Path,
 ) -> Iterator[Controller]:
-    board = WatchedBoard(sim, hook)
-    settings = MoveSettings(tmp_path, "sim://")
-    publish = snapshot_publisher(snapshot)
-    ctl = Controller(rig, board, clock, Notifier({}), settings, on_status=publish)
-    ctl.start()
-    yield ctl
-    ctl.stop("test over", timeout=10)
-    assert not ctl.alive
+    with serving(rig, clock, WatchedBoard(sim, hook), snapshot, tmp_path) as ctl:
+        yield ctl
 
 
 @pytest.fixture
@@ -202,6 +210,32 @@ def test_a_board_failure_before_the_first_tick_fails_the_request(
     assert info.value.code == "failed"
     assert info.value.message == "board error: injected A/D failure"
     assert controller.status().last is None  # no run was made
+
+
+def test_a_move_asking_for_a_pacing_the_board_lacks_is_refused(controller: Controller) -> None:
+    job = controller.begin_move(THESIS, "feedforward", None, "thesis", "board")
+    with pytest.raises(RequestError) as info:
+        job.answer.result(ANSWER_S)
+    assert info.value.code == "bad-request"
+    assert info.value.message.startswith("--pacing board: sim:// has no pacer")
+    assert controller.status().state == "idle"
+
+
+def test_a_board_paced_move_is_served_and_feeds_the_watchdog_at_each_poll(
+    rig: RigConfig, clock: VirtualClock, snapshot: Snapshot, tmp_path: Path
+) -> None:
+    pings: list[float] = []
+    paced = open_board("sim://?pacing=board", rig, clock)
+    board = WatchedBoard(paced, lambda: pings.append(clock.now()))
+    with serving(rig, clock, board, snapshot, tmp_path) as controller:
+        reply = controller.begin_move(THESIS, "feedforward", None, "thesis", "board").answer
+        run_dir = Path(reply.result(ANSWER_S).run_dir)
+        wait_until(lambda: controller.status().state == "idle", 30, "the move to end")
+    meta = json.loads((run_dir / "meta.json").read_text())
+    assert meta["status"] == "completed" and meta["pacing"]["used"] == "board"
+    # the polls, not only the start pose's reads, fed it: pings all through the move
+    polls = [t for t in pings if t > pings[0] + 0.5]
+    assert len(polls) >= meta["pacing"]["polls"] - 60
 
 
 def test_abort_with_no_move_is_refused_idle(controller: Controller) -> None:

@@ -90,3 +90,13 @@ def test_a_quantity_of_the_longest_length_reaches_the_grammar() -> None:
     request = parse_request(json.dumps({"op": "move", "x": x, "y": "0.1378"}).encode())
     assert isinstance(request, MoveRequest)
     assert parse_move(request)[0].x_m == pytest.approx(0.1378 * IN)
+
+
+def test_a_move_request_says_who_keeps_the_time_auto_unless_told() -> None:
+    line = json.dumps({"op": "move", "x": 0.1, "y": 0.1, "pacing": "board"}).encode()
+    parsed = parse_request(line)
+    assert isinstance(parsed, MoveRequest) and parsed.pacing == "board"
+    assert request().pacing == "auto"
+    with pytest.raises(RequestError) as info:
+        parse_request(json.dumps({"op": "move", "x": 0.1, "y": 0.1, "pacing": "fast"}).encode())
+    assert info.value.code == "bad-request" and "pacing" in info.value.message

@@ -28,6 +28,7 @@ IN = 0.0254
 EXAMPLES: list[Message] = [
     MoveCall(1, Target(0.1378 * IN, 0.1 / 3, "0.1378", "3.5 mm"), "pid", 1.5, "x 0.1378 in"),
     MoveCall(2, Target(0.0, -0.0), "feedforward", None, ""),
+    MoveCall(3, Target(0.0, 0.0), "feedforward", None, "", "board"),
     ZeroCall(3),
     AbortCall(4),
     Ready(),

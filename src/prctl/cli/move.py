@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from prctl.cli import options
+from prctl.cli import moving, options
 
 
 def move(
@@ -18,6 +18,7 @@ def move(
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
+    pacing: moving.PacingOption = "auto",
     move_time: Annotated[
         str | None,
         typer.Option("--move-time", help="move time (default the rig's); " + options.TIME_HELP),
@@ -38,6 +39,7 @@ def move(
 
     given = options.given_point(x, y)
     chosen_mode = options.mode(mode)
+    chosen_pacing = options.pacing(pacing, chosen_mode)
     if move_time is not None:
         # refused here as the service would, before connecting
         options.move_time(move_time)
@@ -50,7 +52,14 @@ def move(
         point = given or options.picture_point(None, None, rig or str(status["rig_source"]))
         # From the request on, Ctrl-C and SIGTERM ask the service to abort the move.
         with abort_on_signals(abort):
-            reply = client.call("move", x=point.x, y=point.y, mode=chosen_mode, move_time=move_time)
+            reply = client.call(
+                "move",
+                x=point.x,
+                y=point.y,
+                mode=chosen_mode,
+                move_time=move_time,
+                pacing=chosen_pacing,
+            )
             run_dir = str(reply["run_dir"])
             _show_plan(run_dir, point)
             with no_echo(sys.stdin), LiveView(sys.stdout, interactive=sys.stdout.isatty()) as view:

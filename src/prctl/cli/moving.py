@@ -47,6 +47,14 @@ RtPriorityOption = Annotated[
     int | None, typer.Option("--rt-priority", help=options.RT_PRIORITY_HELP)
 ]
 NoRtOption = Annotated[bool, typer.Option("--no-rt", help=options.NO_RT_HELP)]
+PacingOption = Annotated[
+    str,
+    typer.Option(
+        "--pacing",
+        help="who keeps the time: board (the table played on the board's clock), host "
+        "(the host's loop) or auto (the board when it can pace; pid: the host)",
+    ),
+]
 
 
 @dataclass(frozen=True)

@@ -26,14 +26,7 @@ def run(
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
-    pacing: Annotated[
-        str,
-        typer.Option(
-            "--pacing",
-            help="who keeps the time: board (the table played on the board's clock), host "
-            "(the host's loop) or auto (the board when it can pace; pid: the host)",
-        ),
-    ] = "auto",
+    pacing: moving.PacingOption = "auto",
     rt_priority: moving.RtPriorityOption = None,
     no_rt: moving.NoRtOption = False,
     move_time: Annotated[

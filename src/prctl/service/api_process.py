@@ -31,7 +31,7 @@ from typing import Any
 
 from prctl.config import RigConfig
 from prctl.errors import ApiErrorCode
-from prctl.records.schema import Mode
+from prctl.records.schema import Mode, Pacing
 from prctl.runner import Target
 from prctl.service import channel, messages
 from prctl.service.controller import MoveSettings
@@ -87,8 +87,15 @@ class LoopLink:
     def status(self) -> Forwarded:
         return Forwarded(self._state())
 
-    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> JobReply:
-        return self._job_call(MoveCall(next(self._ids), target, mode, move_time, label))
+    def move(
+        self,
+        target: Target,
+        mode: Mode,
+        move_time: float | None,
+        label: str,
+        pacing: Pacing = "auto",
+    ) -> JobReply:
+        return self._job_call(MoveCall(next(self._ids), target, mode, move_time, label, pacing))
 
     def zero(self) -> JobReply:
         return self._job_call(ZeroCall(next(self._ids)))

@@ -43,7 +43,7 @@ from prctl.errors import (
     UnreachableError,
 )
 from prctl.records.listing import outcome, read_meta
-from prctl.records.schema import Mode
+from prctl.records.schema import Mode, Pacing
 from prctl.runner import MoveOptions, Progress, RunResult, Target, run_move
 from prctl.runner.progress import progress_fields
 from prctl.runner.sensors import THETA_POT, XOA_POT, pose_from_volts
@@ -118,10 +118,15 @@ class Controller:
         return self._thread.is_alive()
 
     def begin_move(
-        self, target: Target, mode: Mode, move_time: float | None, label: str
+        self,
+        target: Target,
+        mode: Mode,
+        move_time: float | None,
+        label: str,
+        pacing: Pacing = "auto",
     ) -> MoveJob:
         """Hand over a move without waiting: its `answer` settles once its first tick ran."""
-        job = MoveJob(target, mode, move_time, label)
+        job = MoveJob(target, mode, move_time, label, pacing)
         self._submit(job)
         return job
 
@@ -261,6 +266,7 @@ class Controller:
         options = MoveOptions(
             mode=job.mode,
             move_time=job.move_time,
+            pacing=job.pacing,
             rt_priority=self.settings.rt_priority,
             runs_dir=self.settings.runs_dir,
             board_url=self.settings.board_url,

@@ -12,7 +12,7 @@ from prctl.config import RigConfig
 from prctl.config_bounds import MAX_MOVE_TIME_S
 from prctl.errors import ApiErrorCode, ConfigError
 from prctl.records.listing import recent_runs
-from prctl.records.schema import Mode
+from prctl.records.schema import Mode, Pacing
 from prctl.runner import Target
 from prctl.service.controller import MoveSettings
 from prctl.service.protocol import (
@@ -39,7 +39,14 @@ class Backend(Protocol):
     @property
     def settings(self) -> MoveSettings: ...
 
-    def move(self, target: Target, mode: Mode, move_time: float | None, label: str) -> Reply: ...
+    def move(
+        self,
+        target: Target,
+        mode: Mode,
+        move_time: float | None,
+        label: str,
+        pacing: Pacing = "auto",
+    ) -> Reply: ...
 
     def zero(self) -> Reply: ...
 
@@ -61,7 +68,8 @@ class Handlers:
         controller = self._controller
         if isinstance(request, MoveRequest):
             target, move_time = parse_move(request)
-            return controller.move(target, request.mode, move_time, target_label(target))
+            label = target_label(target)
+            return controller.move(target, request.mode, move_time, label, request.pacing)
         if isinstance(request, StatusRequest):
             return controller.status()
         if isinstance(request, AbortRequest):

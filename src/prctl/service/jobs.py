@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Generic, TypeVar
 
 from prctl.errors import ApiErrorCode
-from prctl.records.schema import Mode
+from prctl.records.schema import Mode, Pacing
 from prctl.runner import AbortRequest, Progress, Target
 from prctl.service.protocol import RequestError
 from prctl.service.replies import Started, Zeroed
@@ -60,6 +60,7 @@ class MoveJob(_Job[Started]):
     move_time: float | None
     #: the target as requested, for the status lines
     label: str
+    pacing: Pacing = "auto"
     abort: AbortRequest = field(default_factory=AbortRequest)
     #: the latest snapshot, stored by the loop's thread (a reference swap)
     progress: Progress | None = None

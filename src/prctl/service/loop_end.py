@@ -67,7 +67,7 @@ class LoopEnd:
                 return
             if isinstance(call, MoveCall):
                 answer = controller.begin_move(
-                    call.target, call.mode, call.move_time_s, call.label
+                    call.target, call.mode, call.move_time_s, call.label, call.pacing
                 ).answer
             else:
                 answer = controller.begin_zero().answer

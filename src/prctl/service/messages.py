@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar, Self, TypeVar
 
 from prctl.errors import ApiErrorCode
-from prctl.records.schema import Mode
+from prctl.records.schema import Mode, Pacing
 from prctl.runner import Target
 from prctl.service.protocol import RequestError
 from prctl.service.replies import Aborting, Started, State, Zeroed
@@ -45,6 +45,7 @@ class MoveCall:
     #: None for the rig's own move time
     move_time_s: float | None
     label: str
+    pacing: Pacing = "auto"
 
     def fields(self) -> dict[str, Any]:
         return {
@@ -53,6 +54,7 @@ class MoveCall:
             "mode": self.mode,
             "move_time_s": self.move_time_s,
             "label": self.label,
+            "pacing": self.pacing,
         }
 
     @classmethod
@@ -63,6 +65,7 @@ class MoveCall:
             fields["mode"],
             fields["move_time_s"],
             fields["label"],
+            fields["pacing"],
         )
 
 

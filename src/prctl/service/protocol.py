@@ -29,7 +29,7 @@ from pydantic_core import PydanticCustomError
 
 from prctl import unique_json
 from prctl.errors import ApiErrorCode, DuplicateKeyError
-from prctl.records.schema import Mode
+from prctl.records.schema import Mode, Pacing
 from prctl.units import MAX_LENGTH
 
 MAX_REQUEST = 64 * 1024
@@ -69,6 +69,8 @@ class MoveRequest(_Request):
     y: Quantity
     mode: Mode = "feedforward"
     move_time: Quantity | None = None
+    #: who keeps the time (`prctl run --pacing`); a pacing that cannot be had is refused
+    pacing: Pacing = "auto"
 
 
 class StatusRequest(_Request):
