@@ -54,6 +54,8 @@ class BoardPacedPlayer:
         #: the board's sample period, from the rate it set
         self.sample_s = self.period
         self.poll_lateness: list[float] = []
+        #: the latest poll so far, for the live view
+        self.poll_late_max = 0.0
         #: the next sample index a poll must return
         self.next_index = 0
 
@@ -96,6 +98,7 @@ class BoardPacedPlayer:
             clock.sleep_until(deadline)
             woke = clock.now()
             self.poll_lateness.append(woke - deadline)
+            self.poll_late_max = max(self.poll_late_max, woke - deadline)
             # After a stall the next poll is due a period from now, not in a burst.
             deadline = max(deadline, woke - POLL_S)
             rows = playback.poll()
@@ -123,7 +126,10 @@ class BoardPacedPlayer:
                 continue  # the 0 V tail: no period of the run
             self._row(k, k * self.sample_s, rows.inputs[j], rows.outputs[j])
             if k % PROGRESS_EVERY == 0:
-                self.ctx.notify(latest_progress(self.samples, schedule.ticks, self.run_dir, 0.0, 0))
+                late = self.poll_late_max
+                self.ctx.notify(
+                    latest_progress(self.samples, schedule.ticks, self.run_dir, late, 0)
+                )
 
     def _row(
         self, k: int, t: float, inputs: NDArray[np.float64], outputs: NDArray[np.float64]
