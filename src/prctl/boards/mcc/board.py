@@ -8,12 +8,19 @@ rig's ±5 V (BIP10VOLTS: no USB output offers ±5 V) and clamped to ±5 V here, 
 library refuses an out-of-range value instead of clamping it. `zero` writes 0 V to
 every D/A channel of the device, so `prctl zero` leaves no output live. The outputs
 are zeroed at open, on close, and before any failed call's error is raised.
+
+On a device whose converters have pacers (`pacing`), `start_paced` plays a whole table
+on the device's clock (`playback`); while it plays, `zero` and `close` stop both scans
+before they write 0 V, since the library refuses single-point output during a scan.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
 
 from prctl.boards.backend import Capabilities
 from prctl.boards.base import BoardBase, BoardInfo, Inputs, after_zeroing, clamp_outputs
@@ -25,10 +32,14 @@ from prctl.boards.mcc.driver import (
     import_uldaq,
     inventory,
     listed,
+    pacer_caps,
     release,
 )
 from prctl.boards.mcc.fit import DeviceCaps, run_ranges
+from prctl.boards.mcc.pacing import PacerCaps, pacing_refusal
+from prctl.boards.mcc.playback import MccPlayback, ScanChannels, ScanSetup
 from prctl.boards.mcc.selection import select_device
+from prctl.boards.paced import check_table
 from prctl.errors import BoardError, BoardOpenError
 
 if TYPE_CHECKING:
@@ -38,8 +49,8 @@ if TYPE_CHECKING:
 
 FORM = "uldaq://[SERIAL or PRODUCT][?serial=SERIAL&product=PRODUCT&index=N]"
 OPTIONS = frozenset({"serial", "product", "index"})
-#: real hardware, in real time
-CAPABILITIES = Capabilities()
+#: real hardware, in real time; devices with pacers play a table on their own clock
+CAPABILITIES = Capabilities(pacing=True)
 
 T = TypeVar("T")
 
@@ -52,6 +63,7 @@ class MccBoard(BoardBase):
         ul: Any,
         device: Any,
         caps: DeviceCaps,
+        pacers: PacerCaps,
         rig: RigConfig,
         name: str,
         ranges: tuple[str, str],
@@ -69,6 +81,21 @@ class MccBoard(BoardBase):
         self._ao_channels = rig.daq.channels.ao
         self._ao_limits = rig.daq.ao_range
         self._ao_count = caps.ao_channels
+        self._pacers = pacers
+        self._scans = ScanSetup(
+            ul=ul,
+            ai=self._ai,
+            ao=self._ao,
+            ai_channels=ScanChannels.of(self._ai_channels),
+            ao_channels=ScanChannels.of(self._ao_channels),
+            input_mode=self._mode,
+            ai_range=self._ai_range,
+            ao_range=self._ao_range,
+            fail=self._error,
+            write_zero=self._write_zero,
+        )
+        #: the table playing or last played: its scans' buffers stay alive with it
+        self._playback: MccPlayback | None = None
         self._info = BoardInfo(
             backend="uldaq",
             product=caps.product,
@@ -110,10 +137,39 @@ class MccBoard(BoardBase):
 
     def zero(self) -> None:
         self._ensure_open()
+        if self._playback is not None:
+            self._playback.stop()
+            return
         try:
             self._write_zero()
         except Exception as exc:
             raise self._error(exc, "zeroing the D/A outputs") from exc
+
+    def pacing_refusal(self, period_s: float, samples: int) -> str | None:
+        if samples < 1:
+            return "a paced table needs at least one sample"
+        scans = self._scans
+        return pacing_refusal(
+            self._pacers, period_s, scans.ao_channels.width, scans.ai_channels.width
+        )
+
+    def start_paced(self, table_v: NDArray[np.float64], period_s: float) -> MccPlayback:
+        self._ensure_open()
+        refusal = self.pacing_refusal(period_s, len(table_v))
+        if refusal is not None:
+            raise self._zeroed(BoardError(f"{self._name}: cannot pace: {refusal}"))
+        try:
+            check_table(table_v)
+        except BoardError as error:
+            raise self._zeroed(error) from None
+        if self._playback is not None:
+            self._playback.stop()
+        low, high = self._ao_limits
+        try:
+            self._playback = MccPlayback.start(self._scans, np.clip(table_v, low, high), period_s)
+        except BoardError as error:
+            raise self._zeroed(error) from None
+        return self._playback
 
     def _write(self, low: int, data: list[float]) -> None:
         ranges = [self._ao_range] * len(data)
@@ -135,6 +191,8 @@ class MccBoard(BoardBase):
     def _zeroed(self, error: BoardError) -> BoardError:
         """`error` once the outputs have been zeroed, or saying that zeroing failed too."""
         try:
+            if self._playback is not None:
+                self._playback.halt()  # the 0 V write below says whether the device answers
             self._write_zero()
         except Exception as exc:
             return after_zeroing(error, error_name(self._ul, exc))
@@ -162,7 +220,7 @@ def open_board(url: BoardUrl, rig: RigConfig, clock: Clock) -> MccBoard:
             device.connect()
         except Exception as exc:
             raise board_error(ul, exc, f"{name}: connecting", opening=True) from exc
-        board = MccBoard(ul, device, caps, rig, name, ranges)
+        board = MccBoard(ul, device, caps, pacer_caps(device, caps.product), rig, name, ranges)
         try:
             board.zero()
         except BoardError as exc:

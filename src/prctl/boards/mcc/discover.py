@@ -1,7 +1,8 @@
 """The MCC devices `prctl boards` lists, each checked against the rig.
 
 Nothing is connected or written: a device is described from its info, which needs no
-connection. When none can be listed (no libuldaq, say), one entry without a URL says
+connection, and so is whether it can play a table on its own clock (its pacers at the
+rig's period). When none can be listed (no libuldaq, say), one entry without a URL says
 why and how to fix it.
 """
 
@@ -11,8 +12,17 @@ from typing import TYPE_CHECKING, Any
 
 from prctl.boards.backend import FoundBoard
 from prctl.boards.hints import UDEV_HINT
-from prctl.boards.mcc.driver import capabilities, import_uldaq, inventory, listed, release
+from prctl.boards.mcc.driver import (
+    capabilities,
+    import_uldaq,
+    inventory,
+    listed,
+    pacer_caps,
+    release,
+)
 from prctl.boards.mcc.fit import DeviceCaps, fit_problems
+from prctl.boards.mcc.pacing import pacing_refusal
+from prctl.boards.mcc.playback import ScanChannels
 from prctl.boards.mcc.selection import NO_PERMISSION_SERIAL, Listed
 from prctl.errors import BoardError, DriverMissingError
 
@@ -33,6 +43,7 @@ def _entry(ul: Any, descriptor: Any, device_listed: Listed, rig: RigConfig) -> F
     device = ul.DaqDevice(descriptor)
     try:
         caps = capabilities(ul, device, device_listed)
+        pacers = pacer_caps(device, caps.product)
     finally:
         release(device)
     if device_listed.serial == NO_PERMISSION_SERIAL:
@@ -40,7 +51,9 @@ def _entry(ul: Any, descriptor: Any, device_listed: Listed, rig: RigConfig) -> F
     else:
         misfits = fit_problems(caps, rig)
         problem = f"cannot run rig {rig.name}: " + "; ".join(misfits) if misfits else None
-    return FoundBoard("uldaq", device_listed.url, _describe(caps), problem)
+    ao, ai = ScanChannels.of(rig.daq.channels.ao), ScanChannels.of(rig.daq.channels.ai)
+    cannot_pace = pacing_refusal(pacers, rig.control.period, ao.width, ai.width)
+    return FoundBoard("uldaq", device_listed.url, _describe(caps), problem, cannot_pace)
 
 
 def discover(rig: RigConfig) -> list[FoundBoard]:

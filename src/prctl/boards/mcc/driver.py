@@ -12,6 +12,7 @@ from typing import Any
 
 from prctl.boards.mcc.errors import INSTALL_HINT, ul_error
 from prctl.boards.mcc.fit import DeviceCaps
+from prctl.boards.mcc.pacing import ConverterPacer, PacerCaps
 from prctl.boards.mcc.selection import Listed
 from prctl.errors import BoardError, BoardOpenError, DriverMissingError
 
@@ -89,6 +90,29 @@ def capabilities(ul: Any, device: Any, listed_as: Listed) -> DeviceCaps:
         ao_channels=ao_channels,
         ao_ranges=ao_ranges,
         ao_bits=ao_bits,
+    )
+
+
+def _pacer(info: Any) -> ConverterPacer:
+    """A converter's pacer from its `AoInfo` / `AiInfo`; its rates are read only when it
+    has one (without, the library has none to report)."""
+    if info is None or not info.has_pacer():
+        return ConverterPacer(has_pacer=False, min_rate=0.0, max_rate=0.0, max_throughput=0.0)
+    return ConverterPacer(
+        has_pacer=True,
+        min_rate=float(info.get_min_scan_rate()),
+        max_rate=float(info.get_max_scan_rate()),
+        max_throughput=float(info.get_max_throughput()),
+    )
+
+
+def pacer_caps(device: Any, product: str) -> PacerCaps:
+    """Both converters' pacers; like the rest of the info, read without connecting."""
+    ai, ao = device.get_ai_device(), device.get_ao_device()
+    return PacerCaps(
+        product=product,
+        ao=_pacer(None if ao is None else ao.get_info()),
+        ai=_pacer(None if ai is None else ai.get_info()),
     )
 
 
