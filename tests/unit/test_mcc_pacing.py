@@ -41,8 +41,8 @@ def test_a_rate_below_the_pacers_minimum_is_refused() -> None:
 
 def test_the_throughput_over_all_scanned_channels_counts() -> None:
     slow = ConverterPacer(has_pacer=True, min_rate=1.0, max_rate=1000.0, max_throughput=1000.0)
-    assert pacing_refusal(caps(ai=slow), 1 / 200, 2, 4) is not None  # 4 x 200 > 1000
-    assert pacing_refusal(caps(ai=slow), 1 / 200, 2, 5) is not None
+    assert pacing_refusal(caps(ai=slow), 1 / 300, 2, 4) is not None  # 4 x 300 > 1000
+    assert pacing_refusal(caps(ai=slow), 1 / 220, 2, 5) is not None  # 5 x 220 > 1000
     assert pacing_refusal(caps(ai=slow), 1 / 100, 2, 4) is None
 
 
