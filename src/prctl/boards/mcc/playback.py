@@ -106,6 +106,8 @@ class MccPlayback:
         )
         self._skipped = skipped
         self._returned = 0
+        #: A/D scans the table's rows have seen, from the first row's on (its count)
+        self._scanned = 0
 
     @classmethod
     def start(cls, setup: ScanSetup, table_v: NDArray[np.float64], period_s: float) -> MccPlayback:
@@ -157,7 +159,9 @@ class MccPlayback:
 
     @property
     def finished(self) -> bool:
-        return self._returned >= len(self._table)
+        """Every row returned, and one A/D scan more: the row of the last sample was
+        scanned just before that sample went out, the next scan just after."""
+        return self._returned >= len(self._table) and self._scanned > len(self._table)
 
     def poll(self) -> PacedRows:
         setup = self._setup
@@ -168,6 +172,7 @@ class MccPlayback:
             raise setup.fail(exc, "polling the scans") from exc
         first = self._returned
         scanned = int(ai_transfer.current_scan_count) - self._skipped
+        self._scanned = max(self._scanned, scanned)
         end = min(max(scanned, first), len(self._table))
         if end == first:
             if ai_status != setup.ul.ScanStatus.RUNNING and not self.finished:
