@@ -3,7 +3,8 @@
 Only a child can load the fake libuldaq (LD_LIBRARY_PATH is read at start-up), so this
 module is not named test_*: the parent runs pytest on it explicitly, inside the child.
 The outputs the device holds are the values of the last successful ulAOutArray in the
-fake's log (FAKE_ULDAQ_LOG), at the rig's D/A channels.
+fake's log (FAKE_ULDAQ_LOG), at the rig's D/A channels: after a paced table too, since
+a stop ends with one `a_out_list` of 0 V.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pytest
 
 import prctl.boards.mcc
 from prctl.boards import Board
+from prctl.clock import MonotonicClock
 from prctl.config import RigConfig, load_rig
 from tests.contract_suite import *  # noqa: F403
 from tests.contract_suite import BoardFactory
@@ -50,4 +52,7 @@ def board_factory(rig: RigConfig) -> BoardFactory:
         rig=rig,
         refused_url="uldaq://?index=x",
         applied=applied,
+        # the double's USB-1608GX-2AO has pacers; its scans keep the wall clock
+        paced_url="uldaq://",
+        clock=MonotonicClock(),
     )
