@@ -183,7 +183,9 @@ def _prctl_run(tmp_path: Path, env: dict[str, str]) -> subprocess.CompletedProce
             "--runs-dir",
             str(tmp_path / "runs"),
         ],
-        env=harness.child_env(env),
+        # --pacing auto plays board-paced on the double now: one A/D scan per USB packet
+        # (the USB-1608G's SINGLEIO at 100 Hz) so rows come within control.max_gap
+        env=harness.child_env({"FAKE_ULDAQ_AI_BURST": "4", **env}),
         capture_output=True,
         text=True,
         timeout=120,
