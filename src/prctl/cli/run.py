@@ -26,6 +26,7 @@ def run(
     mode: Annotated[
         str, typer.Option("--mode", help="feedforward (the thesis's open loop) or pid")
     ] = "feedforward",
+    pacing: moving.PacingOption = "auto",
     rt_priority: moving.RtPriorityOption = None,
     no_rt: moving.NoRtOption = False,
     move_time: Annotated[
@@ -52,6 +53,7 @@ def run(
     target = Target(point.x_m, point.y_m, point.x, point.y)
     duration = None if move_time is None else options.move_time(move_time)
     chosen_mode = options.mode(mode)
+    chosen_pacing = options.pacing(pacing, chosen_mode)
     setup = moving.check(config, "the move", board, runs_dir, yes, virtual_time, rt_priority, no_rt)
     url = setup.url.text
 
@@ -74,6 +76,7 @@ def run(
         describe=describe,
         question=f"start the move on the {_board_named(url)} to {point.typed()}?",
         mode=chosen_mode,
+        pacing=chosen_pacing,
         move_time=duration,
         heading=(point.describe(),),
     )
