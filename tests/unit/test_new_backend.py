@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from prctl.boards.paced import NO_PACER
 from tests.unit import toy_backend
 from tests.unit.cli import one_error_line, rig_with_board
 
@@ -106,6 +107,7 @@ def test_boards_lists_it_after_the_shipped_backends() -> None:
         "url": "toy://",
         "description": f"{toy_backend.DESCRIPTION}, for rig prototype",
         "problem": None,
+        "cannot_pace": NO_PACER,  # a backend that says nothing of pacing cannot pace
     }
     assert [e["kind"] for e in listing[:-1]] == [
         e["kind"] for e in json.loads(prctl("boards", "--json", toy=False).stdout)
