@@ -4,7 +4,8 @@ In-process and in virtual time, per plant overlay: the experiment (both axes, bo
 `sim://?plant=PLANT&noise=0.002&seed=1`), then the fit of each axis. Figures: wall
 seconds of the experiment and of each fit, the number of simulations each fit ran, and
 their speed in simulated seconds per wall second, the identified values' error against
-the overlay's in percent; also the whole command as a fresh process (imports, figures and
+the overlay's effective values (those the rig's model needs, its R, Kt, Kb and D held) in
+percent; also the whole command as a fresh process (imports, figures and
 the rig file included). The issue's budget is 30 s for
 both axes on this 2-core machine.
 """
@@ -22,11 +23,12 @@ from typing import Any
 
 from prctl.boards.registry import open_board
 from prctl.clock import VirtualClock
-from prctl.config import load_rig, with_plant
+from prctl.config import load_rig
+from prctl.identify.acceptance import effective_truth
 from prctl.identify.excitation import AXES
 from prctl.identify.experiment import run_experiment
 from prctl.identify.fit import fit_axis
-from prctl.identify.windows import fit_keys, fit_plan
+from prctl.identify.inputs import fit_inputs
 from prctl.records.reader import load_run
 from prctl.runner import MoveOptions
 
@@ -36,7 +38,7 @@ PLANTS = {"prototype-tables": "prototype", "model-tables": "model"}
 
 def bench(plant: str, rig_name: str, runs: Path) -> dict[str, Any]:
     rig = load_rig(rig_name)
-    truth = with_plant(rig, plant)
+    truth = effective_truth(rig, plant)
     clock = VirtualClock()
     board = open_board(f"sim://?plant={plant}&noise=0.002&seed=1", rig, clock)
     start = time.perf_counter()
@@ -46,10 +48,13 @@ def bench(plant: str, rig_name: str, runs: Path) -> dict[str, Any]:
         board.close()
     figures: dict[str, Any] = {"experiment_s": time.perf_counter() - start}
     record = load_run(result.run_dir)
-    plan = fit_plan([record], AXES)
+    inputs = fit_inputs(rig, [record], AXES)
+    plan = inputs.plan
     for axis in AXES:
         start = time.perf_counter()
-        fit = fit_axis(rig, axis, plan[axis], fit_keys([record]))
+        fit = fit_axis(
+            rig, axis, plan[axis], inputs.keys, inputs.starts.get(axis), inputs.ramps[axis]
+        )
         wall = time.perf_counter() - start
         simulated = sum(w.pot.size for w in plan[axis]) * rig.control.period * fit.simulations
         figures[axis] = {
@@ -57,10 +62,9 @@ def bench(plant: str, rig_name: str, runs: Path) -> dict[str, Any]:
             "simulations": fit.simulations,
             "simulated_s_per_wall_s": simulated / wall,
             "rms_counts": fit.rms_counts,
-            # against the overlay's values, which the simulated board ran
+            # against the overlay's effective values (the rig's R, Kt, Kb and D held)
             "error_pct": {
-                key: 100.0 * (value / getattr(getattr(truth, axis).motor, key) - 1.0)
-                for key, value in fit.values.items()
+                key: 100.0 * (value / truth[axis][key] - 1.0) for key, value in fit.values.items()
             },
         }
     figures["total_s"] = figures["experiment_s"] + sum(figures[a]["fit_s"] for a in AXES)

@@ -18,6 +18,7 @@ import pytest
 
 from prctl.config import RigConfig, load_rig, with_plant
 from prctl.config_files import shipped_dir
+from prctl.identify.acceptance import effective_truth
 from prctl.identify.rigfile import Replacement, replace_keys
 from prctl.plan.moveplan import home_pose, plan_table
 from prctl.plant.playback import simulate_dac
@@ -109,14 +110,17 @@ def identified(
 
 def test_the_written_rig_recovers_the_plants_motors(identified: Identified) -> None:
     found, given = load_rig(str(identified.written)), load_rig(identified.rig)
+    # the values that make the rig's model, with its own R, Kt, Kb and D, be the plant's
+    truth = effective_truth(given, identified.plant)
     for axis in ("theta", "xoa"):
-        true, got = getattr(identified.truth, axis).motor, getattr(found, axis).motor
+        true, got = truth[axis], getattr(found, axis).motor
         own = getattr(given, axis).motor
-        assert got.Tc == pytest.approx(true.Tc, rel=0.03), axis
-        assert got.Ts == pytest.approx(true.Ts, rel=0.03), axis
-        assert got.J == pytest.approx(true.J, rel=0.10), axis
+        assert got.Tc == pytest.approx(true["Tc"], rel=0.03), axis
+        assert got.Ts == pytest.approx(true["Ts"], rel=0.03), axis
+        assert got.J == pytest.approx(true["J"], rel=0.10), axis
+        assert got.gear_ratio == pytest.approx(true["gear_ratio"], rel=0.03), axis
         # what the experiment does not fit stays the rig's
-        assert (got.Kb, got.R, got.Kt) == (own.Kb, own.R, own.Kt)
+        assert (got.Kb, got.R, got.Kt, got.D) == (own.Kb, own.R, own.Kt, own.D)
 
 
 def test_the_rig_file_is_the_rigs_own_with_a_header(identified: Identified) -> None:
@@ -137,7 +141,7 @@ def test_the_experiment_is_an_ordinary_record(identified: Identified) -> None:
         assert (identified.run_dir / "figures" / f"identify-{axis}.png").stat().st_size > 10_000
     fits = json.loads((identified.run_dir / "identify.json").read_text())
     assert fits["theta"]["rms_counts"] < 1.2 and fits["xoa"]["rms_counts"] < 1.2
-    assert "Kb held" in identified.stdout and "theta.motor.Ts" in identified.stdout
+    assert "R, Kt, Kb, D, L held" in identified.stdout and "theta.motor.Ts" in identified.stdout
     plotted = prctl("plot", identified.run_dir, "--out", identified.run_dir / "plot")
     assert plotted.returncode == 0, plotted.stderr
 

@@ -1,5 +1,7 @@
-"""The experiment on the move's runner (the simulated board, virtual time): it plays the
-excitation tick for tick and records it as a run of kind `identify`; a move says `move`."""
+"""The experiment on the move's runner (the simulated board, virtual time): the law decides
+each tick's command on the readings, the record is a run of kind `identify` with what the
+law played, frozen pots stop it only where the law says the shaft must move, and a motor
+that never moves stops it with one line; a move says `move`."""
 
 from __future__ import annotations
 
@@ -13,11 +15,8 @@ from prctl.boards.registry import open_board
 from prctl.clock import VirtualClock
 from prctl.config import load_rig
 from prctl.errors import SafetyError
-from prctl.identify.excitation import breakaway_dac, design
-from prctl.identify.experiment import must_move, run_experiment
-from prctl.plan.moveplan import home_pose
+from prctl.identify.experiment import run_experiment
 from prctl.records.reader import load_run
-from prctl.replay import recorded_start
 from prctl.runner import MoveOptions, RunResult, Target, run_move
 from prctl.runner.control import Schedule
 from prctl.runner.safety import FROZEN_TICKS, SafetyMonitor
@@ -25,41 +24,63 @@ from prctl.runner.safety import FROZEN_TICKS, SafetyMonitor
 IN = 0.0254
 
 
-@pytest.fixture(scope="module")
-def experiment(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
+def experiment(url: str, runs: Path) -> RunResult:
     rig = load_rig("prototype")
     clock = VirtualClock()
-    board = open_board("sim://", rig, clock)
+    board = open_board(url, rig, clock)
     try:
-        runs = tmp_path_factory.mktemp("runs")
         return run_experiment(rig, board, clock, ("xoa",), MoveOptions(runs_dir=runs))
     finally:
         board.close()
 
 
-def test_the_excitation_is_played_tick_for_tick(experiment: RunResult) -> None:
-    assert experiment.status == "completed" and experiment.exit_code == 0
-    rig = load_rig("prototype")
-    record = load_run(experiment.run_dir)
-    excitation = design(rig, recorded_start(record), ("xoa",))
-    played = record.samples["ao1_v"][: excitation.ticks]
-    assert np.allclose(played, excitation.dac_xoa, atol=1e-12)
-    assert np.all(record.samples["ao0_v"][np.isfinite(record.samples["ao0_v"])] == 0.0)
-    # the settle follows at 0 V, as after a move
-    assert np.all(record.samples["ao1_v"][excitation.ticks :] == 0.0)
+@pytest.fixture(scope="module")
+def played(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
+    return experiment("sim://", tmp_path_factory.mktemp("runs"))
 
 
-def test_the_record_is_of_kind_identify_with_its_segments(experiment: RunResult) -> None:
-    meta = json.loads((experiment.run_dir / "meta.json").read_text())
-    assert meta["kind"] == "identify"
+def test_the_record_is_of_kind_identify_with_what_was_played(played: RunResult) -> None:
+    assert played.status == "completed" and played.exit_code == 0
+    meta = json.loads((played.run_dir / "meta.json").read_text())
+    assert meta["kind"] == "identify" and meta["outputs_zeroed"] is True
     (segment,) = meta["identify"]["segments"]
-    assert segment["axis"] == "xoa" and segment["start"] == 0
-    assert meta["outputs_zeroed"] is True
-    # the table's planned joints are the config model's: on its own plant it follows them
-    record = load_run(experiment.run_dir)
-    measured, planned = record.samples["xoa_m"], record.table["xoa_m"]
-    lsb = 10 / 4096 * 0.0655 * IN
-    assert np.abs(measured[: planned.size] - planned).max() < 2 * lsb
+    stretches = meta["identify"]["stretches"]
+    assert segment == {"axis": "xoa", "start": 0, "stop": stretches[-1]["stop"]}
+    assert [s["direction"] for s in stretches] == [1.0, -1.0, -1.0, 1.0]
+    samples = load_run(played.run_dir).samples
+    # it ended the tick the law was done (that tick at 0 V), not at the frame's end;
+    # theta stayed at 0 V
+    assert samples["ao1_v"].size == segment["stop"] + 1 < record_frame(played)
+    assert samples["ao1_v"][-1] == 0.0
+    assert np.all(samples["ao0_v"] == 0.0)
+    for stretch in stretches:
+        ramp = np.abs(samples["ao1_v"][stretch["start"] : stretch["ramp_stop"]])
+        assert ramp[-1] == pytest.approx(stretch["breakaway_dac_v"])
+        hold = samples["ao1_v"][stretch["ramp_stop"]]
+        assert abs(hold) == pytest.approx(stretch["holds_dac_v"][0])
+
+
+def record_frame(played: RunResult) -> int:
+    return int(load_run(played.run_dir).table["xoa_m"].size)
+
+
+def test_the_frame_holds_the_start_pose(played: RunResult) -> None:
+    record = load_run(played.run_dir)
+    planned = record.table["xoa_m"]
+    assert np.ptp(planned) == 0.0 and planned[0] == record.meta["start"]["xoa_m"]
+
+
+def test_a_motor_that_never_moves_stops_it_in_one_line(tmp_path: Path) -> None:
+    plant = tmp_path / "seized.toml"
+    plant.write_text('[xoa.motor]\nTc = "20 ozf*in"\nTs = "30 ozf*in"\n')
+    result = experiment(f"sim://?plant={plant}", tmp_path / "runs")
+    assert result.status == "aborted" and result.exit_code == 1
+    assert result.reason == (
+        "xoa did not move with its D/A at +5.00 V (the D/A's limit): its motor is stuck, "
+        "unpowered or disconnected"
+    )
+    meta = json.loads((result.run_dir / "meta.json").read_text())
+    assert meta["outputs_zeroed"] is True and meta["identify"]["segments"] == []
 
 
 def test_a_move_is_of_kind_move(tmp_path: Path) -> None:
@@ -74,25 +95,19 @@ def test_a_move_is_of_kind_move(tmp_path: Path) -> None:
     assert json.loads((result.run_dir / "meta.json").read_text())["kind"] == "move"
 
 
-def test_frozen_pots_stop_it_only_where_the_shaft_must_move() -> None:
+def test_frozen_pots_stop_it_only_where_the_law_says_the_shaft_must_move() -> None:
     rig = load_rig("prototype")
-    excitation = design(rig, home_pose(rig), ("theta",))
-    mask = must_move(rig, excitation)
-    dac = np.abs(excitation.dac_theta)
-    # only after a quarter second beyond twice the break-away volts: the fast hold and
-    # the square wave, never a ramp, the slow holds or a rest
-    assert any(mask)
-    for tick in np.flatnonzero(mask):
-        assert np.all(dac[tick - FROZEN_TICKS + 1 : tick + 1] >= 2 * breakaway_dac(rig, "theta"))
-    ticks = excitation.ticks
+    ticks = 200
     zeros = [0.0] * ticks
     schedule = Schedule(zeros, [0.085] * ticks, zeros, zeros, zeros, zeros, ticks)
-    first = int(np.flatnonzero(mask)[0])
-    monitor = SafetyMonitor(rig, schedule, mask)
+    driven_from = 100
+
+    def must_move(k: int) -> bool:
+        return k >= driven_from
+
+    monitor = SafetyMonitor(rig, schedule, must_move)
+    for k in range(driven_from):
+        monitor.check(k, k * 0.01, 0.0, 0.0, 0.0, 0.085)
     with pytest.raises(SafetyError, match="an axis was driven well past break-away"):
-        for k in range(first - FROZEN_TICKS, first + 1):
-            monitor.check(k, k * 0.01, 0.0, 0.0, 0.0, 0.085)
-    # the same frozen readings before it pass
-    calm = SafetyMonitor(rig, schedule, mask)
-    for k in range(first):
-        calm.check(k, k * 0.01, 0.0, 0.0, 0.0, 0.085)
+        monitor.check(driven_from, driven_from * 0.01, 0.0, 0.0, 0.0, 0.085)
+    assert driven_from > FROZEN_TICKS

@@ -95,15 +95,26 @@ def _experiment(setup: moving.RunSetup, axes: tuple[Axis, ...]) -> RunRecord:
 
 
 def _plan_text(planned: PlannedMove, axes: tuple[str, ...]) -> str:
-    table = planned.table
-    tr = table.trajectory
-    peak = max(float(abs(table.theta.dac).max()), float(abs(table.xoa.dac).max()))
-    duration = tr.ticks * float(tr.t[1] - tr.t[0])
+    from prctl.identify.excitation import TRAVEL_SHARE
+
+    tr = planned.table.trajectory
+    longest = tr.ticks * float(tr.t[1] - tr.t[0])
     return (
-        f"identification of {' then '.join(axes)}: {duration:.1f} s, D/A up to "
-        f"{peak:.2f} V; the config's model keeps theta in [{tr.theta.min():+.4f}, "
-        f"{tr.theta.max():+.4f}] rad and xoa in [{tr.xoa.min():.5f}, {tr.xoa.max():.5f}] m"
+        f"identification of {' then '.join(axes)}: at most {longest:.0f} s, decided on the "
+        f"readings as it goes; each joint kept within {TRAVEL_SHARE:.0%} of its room to the "
+        "travel limit it moves toward"
     )
+
+
+#: the written file's word on the values it carries that are effective, not physical
+EFFECTIVE_HEADER = (
+    "Effective values, not physical: voltage and position see a motor only through its",
+    "torque per volt N*Kt/R, its damping N*(Kb + D*R/Kt) and its friction in volts Tc*R/Kt,",
+    "Ts*R/Kt. So R, Kt, Kb, D and L are held as they were, and J, Tc, Ts and gear_ratio are",
+    "the values that make this file's model (its tables and the PID gains from it) move as",
+    "the rig moved; where the motor's R or Kt differ from those held, they differ from its",
+    "nameplate and gearbox too.",
+)
 
 
 def _fit_and_write(
@@ -114,17 +125,17 @@ def _fit_and_write(
     from rich.console import Console
 
     from prctl.identify.figures import fit_figure
-    from prctl.identify.fit import fit_axes, with_motor
+    from prctl.identify.fit import EFFECTIVE_KEYS, fit_axes, with_motor
+    from prctl.identify.inputs import fit_inputs
     from prctl.identify.report import fits_json, replacements, show_fits
     from prctl.identify.rigfile import write_rig
-    from prctl.identify.windows import fit_keys, fit_plan
     from prctl.tune.gains import gain_replacements, model_gains
 
-    plan = fit_plan(records, axes)
-    keys = fit_keys(records)
+    inputs = fit_inputs(config, records, axes)
+    keys = inputs.keys
     typer.echo(f"fitting {', '.join(keys)} of {', '.join(axes)} ...")
-    fits: list[AxisFit] = fit_axes(config, plan, keys)
-    show_fits(fits, Console())
+    fits: list[AxisFit] = fit_axes(config, inputs.plan, keys, inputs.starts, inputs.ramps)
+    show_fits(fits, config, Console(width=120))
     for record in records:
         figures = record.path / "figures"
         for fit in fits:
@@ -137,6 +148,7 @@ def _fit_and_write(
         *(f"  {record.path}" for record in records),
         f"Everything else is {config.source} as it was; identify.json in each record holds",
         "the fit (standard errors, residuals, what was held and why).",
+        *(EFFECTIVE_HEADER if set(EFFECTIVE_KEYS) <= set(keys) else ()),
         "",
     ]
     identified = config

@@ -2,27 +2,31 @@
 
 The model is `prctl.plant` itself (the code the simulated board runs), played with the
 record's D/A volts from the record's pose; the residual is simulated minus measured pot
-volts in A/D counts. What voltage and position alone can tell, with R, Kt, L and the
-gearing given (the fit sees torques only through Kt/R, so an error in Kt scales every
-identified torque alike):
+volts in A/D counts. What voltage and position alone can tell, with none of R, Kt, Kb and
+the gearing N known (a motor nobody measured): each joint, seen from its motor volts, obeys
+u = k_a q'' + k_v q' + friction volts (`estimate`), so
 
-- the torque balance is Kt (V - Kb w)/R = J' dw/dt + friction + D w, so Kb and D act as
-  one damping Kt Kb/R + D: Kb is held at the config's value and D is fitted (D then
-  absorbs any error in Kb, and is often the smaller part of the damping);
-- J, Tc and Ts are each seen in the experiment: J in the step transients, Tc in the
-  steady speeds and the stops, Ts in the tick the shaft lets go on the slow ramp (to the
-  ramp's 0.5 % per tick);
+- the torque per volt N Kt/R is never seen by itself: every torque is seen divided by it.
+  R, Kt, Kb, D and L are held at the config's values and the rest is fitted as *effective*
+  values that make the config's model show what the rig shows: the gear ratio for the
+  damping k_v = N (Kb + D R/Kt) (volts per joint speed), J for the inertia in volts
+  k_a = (J N² + I) R/(N Kt), Tc and Ts for the friction in volts Tc R/Kt and Ts R/Kt;
+  the table and the PID gains computed from the rig use exactly these combinations;
+- J, Tc, Ts and N are each seen in the experiment: N in the steady speeds, J in the step
+  transients, Tc in the steady speeds and the stops, Ts in the tick the shaft lets go on a
+  slow ramp (to the ramp's 0.5 % per tick);
 - the Stribeck velocity is held: the experiment's shafts pass through speeds below a few
   w_s only in the milliseconds after break-away and before sticking, which move the pot
   by less than a count;
 - from an ordinary move only Tc is fitted: the move's break-away pulse only bounds Ts
-  from above, its slow speeds leave D below the noise, and its gentle accelerations
-  leave J·alpha far below the friction (a fit of J to a move wanders by tens of percent
-  at no cost in the residual).
+  from above, its slow speeds leave the damping below the noise, and its gentle
+  accelerations leave J·alpha far below the friction (a fit of J to a move wanders by
+  tens of percent at no cost in the residual).
 
-Ts's effect is a staircase (the shaft lets go at a tick), so the Jacobian's difference
-step for it spans a few ramp ticks. scipy is imported here, when a fit runs, so that the
-command line's start stays light.
+The fit starts from the regression's estimate (`estimate`) where one is given, else the
+config's values. Ts's effect is a staircase (the shaft lets go at a tick), so the
+Jacobian's difference step for it spans a few ramp ticks. scipy is imported here, when a
+fit runs, so that the command line's start stays light.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from itertools import repeat
 
 import numpy as np
@@ -45,29 +49,35 @@ from prctl.runner.sensors import ai_lsb
 FloatArray = NDArray[np.float64]
 
 #: every motor key a fit may free, with its SI unit (for the rig file and the table)
-UNITS = {"J": "kg*m**2", "Tc": "N*m", "Ts": "N*m", "D": "N*m*s/rad"}
-EXPERIMENT_KEYS = ("J", "Tc", "Ts", "D")
+UNITS = {"J": "kg*m**2", "Tc": "N*m", "Ts": "N*m", "gear_ratio": ""}
+EXPERIMENT_KEYS = ("J", "Tc", "Ts", "gear_ratio")
 MOVE_KEYS = ("Tc",)
+#: the fitted keys that stand for combinations with the held R, Kt, Kb and D (`HELD`)
+EFFECTIVE_KEYS = ("J", "Tc", "Ts", "gear_ratio")
 #: relative difference steps for the Jacobian, first stage: Ts's spans four ticks of the
 #: slow ramp; then, Ts held, the fine ones
-COARSE_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "D": 0.05}
-FINE_STEP = {"J": 0.01, "Tc": 0.002, "D": 0.01}
+COARSE_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "gear_ratio": 0.02}
+FINE_STEP = {"J": 0.01, "Tc": 0.002, "gear_ratio": 0.002}
 #: the fine stage's evaluations (besides its Jacobians'): the stick events make its last
 #: steps crawl long after the values stopped changing in their third digit
 FINE_ITERATIONS = 10
-#: no value is allowed below this share of the config's (D may reach 0)
-LOWER = {"J": 0.05, "Tc": 0.05, "Ts": 0.05, "D": 0.0}
+#: the grids `fit_axis` first places Ts (ramp ticks below the level the ramp stopped at)
+#: and then J on (the regression's J is low by up to half, `estimate`)
+TS_FACTORS = tuple(0.995**n for n in range(36))
+J_FACTORS = tuple(2.0 ** (n / 4) for n in range(-2, 9))
+#: no value is allowed below this share of the config's
+LOWER = {"J": 0.01, "Tc": 0.01, "Ts": 0.01, "gear_ratio": 0.01}
 HELD = {
-    "R, Kt, L, gear_ratio": "given: every identified torque is in the config's Kt/R (a Kt "
-    "that is 1 % off scales J, Tc, Ts and D by 1 % alike)",
-    "Kb": "held: with R and Kt given, Kb and D act as one damping Kt*Kb/R + D; D is fitted",
+    "R, Kt, Kb, D, L": "held: voltage and position see them only through the torque per "
+    "volt N*Kt/R, the damping N*(Kb + D*R/Kt) and the friction volts Tc*R/Kt, Ts*R/Kt; "
+    "J, Tc, Ts and gear_ratio are fitted as effective values for those",
     "stribeck_velocity": "held: the shaft passes speeds below a few w_s only for "
     "milliseconds at break-away and stops",
 }
 MOVE_HELD = {
     "J": "held: a move's accelerations leave J*alpha far below the friction",
     "Ts": "held: a move's break-away pulse only bounds it from above",
-    "D": "held: a move's speeds leave it below the noise",
+    "gear_ratio": "held: a move's speeds leave the damping below the noise",
 }
 
 
@@ -184,16 +194,36 @@ def _solve(
     )
 
 
-def _head(window: Window) -> Window:
-    """The window's first half: an experiment's + and - segments, back where it started."""
-    n = max(window.pot.size // 2, 1)
-    return replace(
-        window, dac_theta=window.dac_theta[:n], dac_xoa=window.dac_xoa[:n], pot=window.pot[:n]
-    )
+def _scan(
+    rig: RigConfig,
+    axis: Axis,
+    windows: Sequence[Window],
+    values: Mapping[str, float],
+    key: str,
+    factors: Sequence[float],
+) -> tuple[float, int]:
+    """The value of `key` among `factors` times its value in `values` whose residual over
+    `windows` is least (the others as in `values`), and the simulations it took."""
+    best, least = values[key], math.inf
+    for factor in factors:
+        trial = dict(values) | {key: values[key] * factor}
+        trial["Ts"] = max(trial["Ts"], trial["Tc"])
+        cost = float(np.sum(residual_counts(with_motor(rig, axis, trial), windows) ** 2))
+        if cost < least:
+            best, least = trial[key], cost
+    return best, len(factors)
 
 
-def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequence[str]) -> AxisFit:
-    """Fit `keys` of the axis's motor to its windows, starting from the config's values.
+def fit_axis(
+    rig: RigConfig,
+    axis: Axis,
+    windows: Sequence[Window],
+    keys: Sequence[str],
+    start: Mapping[str, float] | None = None,
+    ramps: Sequence[Window] = (),
+) -> AxisFit:
+    """Fit `keys` of the axis's motor to its windows, starting from `start` (else the
+    config's values); `ramps`, an experiment's ramps up to break-away, place Ts first.
 
     With Ts among the keys, first all of them on the first half of each window, with
     difference steps wide enough to see through Ts's staircase and the stick events'
@@ -204,12 +234,27 @@ def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequen
     """
     motor = getattr(rig, axis).motor
     config = {key: float(getattr(motor, key)) for key in UNITS}
-    values, errors, calls = dict(config), {}, 0
-    if "Ts" in keys:
+    values, errors, calls = config | dict(start or {}), {}, 0
+    # Ts below Tc is no motor (the config refuses it)
+    values["Ts"] = max(values["Ts"], values["Tc"])
+    if "Ts" in keys and start is not None and ramps:
+        # The residual is rough in Ts (each tick later the shaft lets go shifts all that
+        # follows) and an inertia off by half finds a false minimum with Ts off by a few
+        # percent: so first Ts on the ramps alone, at most the level that showed the
+        # joint moving, then J on a grid, then Ts again.
+        for key, factors, where in (("Ts", TS_FACTORS, ramps), ("J", J_FACTORS, windows)):
+            values[key], used = _scan(rig, axis, where, values, key, factors)
+            calls += used
+        values["Ts"], used = _scan(rig, axis, ramps, values, "Ts", TS_FACTORS)
+        calls += used
+        values["Ts"] = max(values["Ts"], values["Tc"])
+        # the grid's half step: the shaft lets go at a ramp tick
+        errors["Ts"] = values["Ts"] * (1.0 - TS_FACTORS[1]) / 2.0
+    elif "Ts" in keys:
         steps = {key: COARSE_STEP[key] for key in keys}
-        coarse = _solve(rig, axis, [_head(w) for w in windows], config, steps, 1e-3)
-        values, errors, calls = values | coarse.values, coarse.errors, coarse.calls
-    fixed = with_motor(rig, axis, {"Ts": values["Ts"]})
+        coarse = _solve(rig, axis, windows, values, steps, 1e-3)
+        values, errors, calls = values | coarse.values, coarse.errors, calls + coarse.calls
+    fixed = with_motor(rig, axis, {"Ts": max(values["Ts"], values["Tc"])})
     steps = {key: FINE_STEP[key] for key in keys if key != "Ts"}
     fine = _solve(fixed, axis, windows, values, steps, 1e-6, FINE_ITERATIONS)
     values = {key: (values | fine.values)[key] for key in keys}
@@ -229,15 +274,23 @@ def fit_axis(rig: RigConfig, axis: Axis, windows: Sequence[Window], keys: Sequen
 
 
 def fit_axes(
-    rig: RigConfig, plan: Mapping[Axis, Sequence[Window]], keys: Sequence[str]
+    rig: RigConfig,
+    plan: Mapping[Axis, Sequence[Window]],
+    keys: Sequence[str],
+    starts: Mapping[Axis, Mapping[str, float]] | None = None,
+    ramps: Mapping[Axis, Sequence[Window]] | None = None,
 ) -> list[AxisFit]:
-    """`fit_axis` for each axis of `plan`, in order; two axes are fitted side by side in
-    two processes (the axes are independent, and the machine has two cores)."""
+    """`fit_axis` for each axis of `plan`, in order, from `starts` (per axis; else the
+    config's values); two axes are fitted side by side in two processes (the axes are
+    independent, and the machine has two cores)."""
     axes = list(plan)
+    begin = [(starts or {}).get(a) for a in axes]
+    up = [(ramps or {}).get(a, ()) for a in axes]
     if len(axes) == 1:
-        return [fit_axis(rig, axes[0], plan[axes[0]], keys)]
+        return [fit_axis(rig, axes[0], plan[axes[0]], keys, begin[0], up[0])]
     with ProcessPoolExecutor(max_workers=len(axes)) as pool:
-        return list(pool.map(fit_axis, repeat(rig), axes, [plan[a] for a in axes], repeat(keys)))
+        windows = [plan[a] for a in axes]
+        return list(pool.map(fit_axis, repeat(rig), axes, windows, repeat(keys), begin, up))
 
 
 def _standard_errors(jac: FloatArray, fun: FloatArray, free: int) -> FloatArray:

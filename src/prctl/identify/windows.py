@@ -63,7 +63,19 @@ def record_windows(record: RunRecord, axes: Sequence[Axis] = AXES) -> list[Windo
     """The record's windows for `axes` (an aborted record's are cut where it stopped)."""
     samples = record.samples
     written = written_ticks(samples["ao0_v"], samples["ao1_v"])
-    if is_experiment(record):
+    if is_experiment(record) and (stretches := record.meta["identify"].get("stretches")):
+        # each stretch's holds and its square apart, each from where the joint rested
+        # before it: a stick a count off then costs that piece alone, not all that follow
+        spans = [
+            (stretch["axis"], int(a), min(int(b), written))
+            for stretch in stretches
+            if stretch["axis"] in axes
+            for a, b in (
+                (stretch["start"], stretch["square_start"]),
+                (stretch["square_start"], stretch["stop"]),
+            )
+        ]
+    elif is_experiment(record):
         spans = [
             (segment["axis"], int(segment["start"]), min(int(segment["stop"]), written))
             for segment in record.meta["identify"]["segments"]
@@ -88,6 +100,35 @@ def fit_plan(records: Sequence[RunRecord], axes: Sequence[Axis]) -> dict[Axis, l
             key="--from",
         )
     return plan
+
+
+#: ticks past where a ramp saw the joint move that its window for Ts keeps
+RAMP_AFTER = 10
+
+
+def ramp_windows(records: Sequence[RunRecord], axis: Axis) -> list[Window]:
+    """The experiments' ramps of `axis`, each until just after the joint was seen moving:
+    short windows in which Ts alone (the tick the shaft let go) decides the residual."""
+    return [
+        _window(record, axis, int(s["start"]), int(s["ramp_stop"]) + RAMP_AFTER)
+        for record in records
+        if is_experiment(record)
+        for s in record.meta["identify"].get("stretches", [])
+        if s["axis"] == axis
+    ]
+
+
+def breakaway_dac(records: Sequence[RunRecord], axis: Axis) -> float | None:
+    """The least D/A volts at which an experiment's ramps saw the axis move (the slow
+    ramps' are the nearest), or None when no record is an experiment that drove it."""
+    seen = [
+        float(stretch["breakaway_dac_v"])
+        for record in records
+        if is_experiment(record)
+        for stretch in record.meta["identify"].get("stretches", [])
+        if stretch["axis"] == axis and stretch["breakaway_dac_v"] > 0.0
+    ]
+    return min(seen) if seen else None
 
 
 def fit_keys(records: Sequence[RunRecord]) -> tuple[str, ...]:

@@ -174,13 +174,31 @@ class SegmentMeta(TypedDict):
     stop: int
 
 
+class StretchMeta(TypedDict):
+    """One of an axis's stretches (+ − − +) in an identify run, as its excitation played it."""
+
+    axis: Literal["theta", "xoa"]
+    direction: float
+    start: int
+    stop: int
+    #: the tick its ramp saw the joint move (the first of its holds)
+    ramp_stop: int
+    #: the tick its square wave began, after the rest that followed its holds
+    square_start: int
+    #: the D/A volts (magnitude) at which its ramp saw the joint move
+    breakaway_dac_v: float
+    holds_dac_v: list[float]
+    #: per hold: "travel" (its share of the room used) or "time" (its longest)
+    holds_ended: list[str]
+    holds_s: list[float]
+
+
 class IdentifyMeta(TypedDict):
-    """How an identify run's excitation was made, and where each axis was driven."""
+    """Where each axis was driven in an identify run, and how its excitation went (filled
+    in as the run plays: a run stopped early names only the axes it finished)."""
 
     segments: list[SegmentMeta]
-    #: per axis, the factor the hold times were cut by to keep the joint inside its travel
-    hold_scale: dict[str, float]
-    breakaway_dac_v: dict[str, float]
+    stretches: list[StretchMeta]
 
 
 class Meta(TypedDict):

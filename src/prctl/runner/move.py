@@ -137,7 +137,7 @@ def run_table(
     if abort.is_set():
         raise MoveCancelledError(f"{abort.reason}; nothing moved")
     record = RecordKind(kind, prepared.identify)
-    return _play(rig, board, clock, planned, options, abort, notify, record, prepared.must_move)
+    return _play(rig, board, clock, planned, options, abort, notify, record, prepared)
 
 
 def _ignore(_progress: Progress) -> None:
@@ -170,11 +170,11 @@ def _play(
     abort: AbortRequest,
     notify: ProgressCallback,
     kind: RecordKind,
-    must_move: list[bool] | None,
+    prepared: Prepared,
 ) -> RunResult:
     table = planned.table
     settle_ticks = round(rig.control.settle_time / rig.control.period)
-    law = control_law(rig, table, settle_ticks, options.mode)
+    law = prepared.law or control_law(rig, table, settle_ticks, options.mode)
     samples = SampleBuffer(law.schedule.ticks)
     record = _open_record(rig, board, clock, planned, options, samples, settle_ticks, kind)
     run_dir, meta, writer = record.run_dir, record.meta, record.writer
@@ -188,7 +188,7 @@ def _play(
             clock,
             law,
             samples,
-            SafetyMonitor(rig, law.schedule, must_move),
+            SafetyMonitor(rig, law.schedule, prepared.must_move),
             loop,
             notify,
             str(run_dir),
@@ -212,6 +212,9 @@ def _play(
         done: Meta = json_ready(
             _finish(rig, planned, meta, samples, loop, tick, rt, outcome, zero_error is None)
         )
+        if kind.identify is not None:
+            # as it stands at the end: an adaptive experiment's law fills it in as it plays
+            done["identify"] = json_ready(kind.identify)
         # Into the space reserved at the start: a full disk cannot cost the record its end.
         record.final.replace(meta_to_json(done))
     finally:

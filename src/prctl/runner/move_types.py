@@ -6,13 +6,17 @@ read them without the loop's imports.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from prctl.plan.inverse_model import CommandTable
 from prctl.records.schema import IdentifyMeta, Kind, Meta, Mode, RunStatus, TargetMeta
 from prctl.runner.start import StartPose
+
+if TYPE_CHECKING:
+    from prctl.runner.control import ControlLaw
 
 
 @dataclass(frozen=True)
@@ -77,9 +81,17 @@ class RecordKind:
 class Prepared:
     """What a run plays, made once the start pose is known: its table and picture point,
     for an identify run how its excitation was made and, per table tick, where frozen
-    pots mean a dead sensor (None: a move's rule, see `SafetyMonitor`)."""
+    pots mean a dead sensor (None: a move's rule, see `SafetyMonitor`; a function of the
+    tick for a law that decides as it goes).
+
+    `law`: a run whose commands react to its readings beyond a PID (the identification
+    experiment's) brings its own, on a schedule as long as the table; None: the mode's
+    law on the table. Such a law may fill in `identify` as it plays: the final meta.json
+    carries it as it stands at the end.
+    """
 
     table: CommandTable
     target: Target
     identify: IdentifyMeta | None = None
-    must_move: list[bool] | None = None
+    must_move: Sequence[bool] | Callable[[int], bool] | None = None
+    law: ControlLaw | None = None

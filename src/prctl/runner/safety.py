@@ -13,7 +13,7 @@ way to stay still for that quarter second.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from prctl.config import RigConfig
 from prctl.errors import SafetyError
@@ -37,10 +37,14 @@ def _brisk(setpoints: list[float], counts_per_unit: float) -> list[bool]:
 
 class SafetyMonitor:
     def __init__(
-        self, rig: RigConfig, schedule: Schedule, must_move: Sequence[bool] | None = None
+        self,
+        rig: RigConfig,
+        schedule: Schedule,
+        must_move: Sequence[bool] | Callable[[int], bool] | None = None,
     ) -> None:
         """`must_move`: per tick, whether frozen readings there mean a dead sensor (the
-        ticks after it do not); None for a move's rule, both set points moving briskly."""
+        ticks after it do not), or a function of the tick that says so as the run goes;
+        None for a move's rule, both set points moving briskly."""
         self.rig = rig
         self.theta_travel = rig.theta.travel
         self.xoa_travel = rig.xoa.travel
@@ -48,10 +52,14 @@ class SafetyMonitor:
             lsb = ai_lsb(rig)
             theta = _brisk(schedule.theta_sp, 1.0 / (abs(rig.theta.sensor_gain) * lsb))
             xoa = _brisk(schedule.xoa_sp, 1.0 / (abs(rig.xoa.sensor_gain) * lsb))
-            self._brisk = [a and b for a, b in zip(theta, xoa, strict=True)]
+            brisk = [a and b for a, b in zip(theta, xoa, strict=True)]
+            self._brisk: Callable[[int], bool] = brisk.__getitem__
             self._driven = "both set points moved"
         else:
-            self._brisk = list(must_move) + [False] * (schedule.ticks - len(must_move))
+            if not callable(must_move):
+                given = list(must_move) + [False] * (schedule.ticks - len(must_move))
+                must_move = given.__getitem__
+            self._brisk = must_move
             self._driven = "an axis was driven well past break-away"
         self._reading = (float("nan"), float("nan"))
         self._frozen = 0
@@ -81,7 +89,7 @@ class SafetyMonitor:
         else:
             self._reading = reading
             self._frozen = 0
-        if self._frozen >= FROZEN_TICKS and self._brisk[k]:
+        if self._frozen >= FROZEN_TICKS and self._brisk(k):
             raise SafetyError(
                 f"both potentiometer readings unchanged for {FROZEN_TICKS} ticks at "
                 f"t={t:.2f} s while {self._driven}: a sensor stopped reporting, or "
