@@ -175,14 +175,18 @@ class AxisExcitation:
         self.stretches.append(stretch)
         room = TRAVEL_SHARE * (self.high - p if direction > 0 else p - self.low)
 
-        recent = [p, p]
+        #: the last three ticks' readings, by tick (asked twice in a tick, it reads once)
+        recent: dict[int, float] = {}
 
         def used(at: float) -> float:
             """The room used, and what the joint's present speed would add in LOOKAHEAD:
             a fast joint does not stop the tick its command drops."""
-            recent.append(at)
-            del recent[:-3]
-            speed = direction * (recent[-1] - recent[0]) / (2 * self.period)
+            recent[self.tick[0]] = at
+            for old in [k for k in recent if k <= self.tick[0] - 3]:
+                del recent[old]
+            first = recent[min(recent)]
+            ticks = max(self.tick[0] - min(recent), 1)
+            speed = direction * (at - first) / (ticks * self.period)
             return direction * (at - origin) + max(speed, 0.0) * LOOKAHEAD
 
         p = yield from self._ramp(p, direction, origin, stretch)
