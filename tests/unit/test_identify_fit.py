@@ -76,10 +76,9 @@ def test_the_fit_recovers_the_effective_values(fitted: AxisFit, truth: dict[str,
         assert fitted.values[key] == pytest.approx(truth[key], rel=within), key
     # the plant's own gearing is not what the config's Kb makes of its damping
     assert fitted.values["gear_ratio"] > 252.18 * 1.05
-    # under a count is left: the quantisation (a uniform error of one count has an RMS of
-    # 1/sqrt(12)) and the Stribeck velocity, held at the shaft, which the effective
-    # gearing puts at another joint speed than the plant's
-    assert fitted.rms_counts < 1.0 and fitted.rms_counts_config > 5
+    # about the quantisation is left (a uniform error of one count has an RMS of
+    # 1/sqrt(12)), and the Stribeck velocity's few hundredths, which the pots barely show
+    assert fitted.rms_counts < 0.6 and fitted.rms_counts_config > 5
 
 
 def test_the_regression_starts_it_near(record: RunRecord, windows: list[Window]) -> None:
@@ -97,7 +96,7 @@ def test_the_regression_starts_it_near(record: RunRecord, windows: list[Window])
 def test_errors_are_stated_and_the_unobservable_is_held(fitted: AxisFit) -> None:
     for key in EXPERIMENT_KEYS:
         assert 0 < fitted.errors[key] < 0.05 * fitted.values[key]
-    assert set(fitted.held) == {"R, Kt, Kb, D, L", "stribeck_velocity"}
+    assert set(fitted.held) == {"R, Kt, Kb, D, L"}
     assert "effective values" in fitted.held["R, Kt, Kb, D, L"]
     assert fitted.simulations > len(EXPERIMENT_KEYS)
 
@@ -112,4 +111,4 @@ def test_the_identified_model_explains_the_record(fitted: AxisFit, windows: list
 def test_a_move_fits_fewer_values_and_says_why(windows: list[Window]) -> None:
     fit = fit_axis(load_rig("prototype"), "theta", windows[:1], MOVE_KEYS)
     assert set(fit.values) == set(MOVE_KEYS)
-    assert {"J", "Ts", "gear_ratio"} <= set(fit.held)
+    assert {"J", "Ts", "gear_ratio", "stribeck_velocity"} <= set(fit.held)

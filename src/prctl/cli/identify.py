@@ -110,10 +110,10 @@ def _plan_text(planned: PlannedMove, axes: tuple[str, ...]) -> str:
 EFFECTIVE_HEADER = (
     "Effective values, not physical: voltage and position see a motor only through its",
     "torque per volt N*Kt/R, its damping N*(Kb + D*R/Kt) and its friction in volts Tc*R/Kt,",
-    "Ts*R/Kt. So R, Kt, Kb, D and L are held as they were, and J, Tc, Ts and gear_ratio are",
-    "the values that make this file's model (its tables and the PID gains from it) move as",
-    "the rig moved; where the motor's R or Kt differ from those held, they differ from its",
-    "nameplate and gearbox too.",
+    "Ts*R/Kt. So R, Kt, Kb, D and L are held as they were, and J, Tc, Ts, gear_ratio and",
+    "stribeck_velocity are the values that make this file's model (its tables and the PID",
+    "gains from it) move as the rig moved; where the motor's R or Kt differ from those",
+    "held, they differ from its nameplate and gearbox too.",
 )
 
 

@@ -23,6 +23,8 @@ from pathlib import Path
 from prctl.config import RigConfig, load_rig, with_plant
 from prctl.identify.estimate import model_observed, motor_values
 from prctl.identify.excitation import AXES
+from prctl.identify.fit import with_motor
+from prctl.plant.dynamics import Drives
 from prctl.tune.landing import TARGETS, Landing, land
 
 #: the board's pot noise (V) and seeds: the experiment's, the moves'
@@ -30,7 +32,7 @@ NOISE = 0.001
 IDENTIFY_SEED = 11
 MOVE_SEED = 1
 #: the keys identify fits, compared against the true effective values
-KEYS = ("J", "Tc", "Ts", "gear_ratio")
+KEYS = ("J", "Tc", "Ts", "gear_ratio", "stribeck_velocity")
 
 
 @dataclass(frozen=True)
@@ -60,7 +62,19 @@ def run_identify(rig: str, plant: str, directory: Path) -> Identified:
 def effective_truth(rig: RigConfig, plant: str) -> dict[str, dict[str, float]]:
     """Per axis, the rig's motor values that make its model show what `plant` shows."""
     truth = with_plant(rig, plant)
-    return {axis: motor_values(rig, axis, model_observed(truth, axis)) for axis in AXES}
+    out: dict[str, dict[str, float]] = {
+        axis: motor_values(rig, axis, model_observed(truth, axis)) for axis in AXES
+    }
+    # and the Stribeck velocity at the plant's joint speed
+    effective = rig
+    for axis in AXES:
+        effective = with_motor(effective, axis, out[axis])
+    plant_drives, drives = Drives.of(truth), Drives.of(effective)
+    for axis in AXES:
+        plant_drive, drive = getattr(plant_drives, axis), getattr(drives, axis)
+        ratio = drive.gearing / plant_drive.gearing
+        out[axis]["stribeck_velocity"] = plant_drive.motor.stribeck_velocity * ratio
+    return out
 
 
 def value_errors(rig: RigConfig, plant: str, found: RigConfig) -> dict[str, dict[str, float]]:

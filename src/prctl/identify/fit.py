@@ -49,15 +49,15 @@ from prctl.runner.sensors import ai_lsb
 FloatArray = NDArray[np.float64]
 
 #: every motor key a fit may free, with its SI unit (for the rig file and the table)
-UNITS = {"J": "kg*m**2", "Tc": "N*m", "Ts": "N*m", "gear_ratio": ""}
-EXPERIMENT_KEYS = ("J", "Tc", "Ts", "gear_ratio")
+UNITS = {"J": "kg*m**2", "Tc": "N*m", "Ts": "N*m", "gear_ratio": "", "stribeck_velocity": "rad/s"}
+EXPERIMENT_KEYS = ("J", "Tc", "Ts", "gear_ratio", "stribeck_velocity")
 MOVE_KEYS = ("Tc",)
 #: the fitted keys that stand for combinations with the held R, Kt, Kb and D (`HELD`)
-EFFECTIVE_KEYS = ("J", "Tc", "Ts", "gear_ratio")
+EFFECTIVE_KEYS = EXPERIMENT_KEYS
 #: relative difference steps for the Jacobian, first stage: Ts's spans four ticks of the
 #: slow ramp; then, Ts held, the fine ones
-COARSE_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "gear_ratio": 0.02}
-FINE_STEP = {"J": 0.01, "Tc": 0.002, "gear_ratio": 0.002}
+COARSE_STEP = {"J": 0.05, "Tc": 0.02, "Ts": 0.02, "gear_ratio": 0.02, "stribeck_velocity": 0.05}
+FINE_STEP = {"J": 0.01, "Tc": 0.002, "gear_ratio": 0.002, "stribeck_velocity": 0.02}
 #: the fine stage's evaluations (besides its Jacobians'): the stick events make its last
 #: steps crawl long after the values stopped changing in their third digit
 FINE_ITERATIONS = 10
@@ -65,19 +65,24 @@ FINE_ITERATIONS = 10
 #: and then J on (the regression's J is low by up to half, `estimate`)
 TS_FACTORS = tuple(0.995**n for n in range(36))
 J_FACTORS = tuple(2.0 ** (n / 4) for n in range(-2, 9))
+#: and the Stribeck velocity: held at the shaft, it sits at another joint speed when the
+#: effective gear ratio is not the gearbox's (by the held Kb's error, tens of percent)
+WS_STARTS = (0.6, 1.0, 1.6)
+#: the second rounds, about where the first put them
+TS_AGAIN = tuple(0.995**n for n in range(-4, 5))
+FINER = tuple(2.0 ** (n / 12) for n in range(-2, 3))
 #: no value is allowed below this share of the config's
-LOWER = {"J": 0.01, "Tc": 0.01, "Ts": 0.01, "gear_ratio": 0.01}
+LOWER = {"J": 0.01, "Tc": 0.01, "Ts": 0.01, "gear_ratio": 0.01, "stribeck_velocity": 0.01}
 HELD = {
     "R, Kt, Kb, D, L": "held: voltage and position see them only through the torque per "
     "volt N*Kt/R, the damping N*(Kb + D*R/Kt) and the friction volts Tc*R/Kt, Ts*R/Kt; "
-    "J, Tc, Ts and gear_ratio are fitted as effective values for those",
-    "stribeck_velocity": "held: the shaft passes speeds below a few w_s only for "
-    "milliseconds at break-away and stops",
+    "J, Tc, Ts, gear_ratio and stribeck_velocity are fitted as effective values for those",
 }
 MOVE_HELD = {
     "J": "held: a move's accelerations leave J*alpha far below the friction",
     "Ts": "held: a move's break-away pulse only bounds it from above",
     "gear_ratio": "held: a move's speeds leave the damping below the noise",
+    "stribeck_velocity": "held: a move passes speeds below a few w_s only for milliseconds",
 }
 
 
@@ -225,12 +230,13 @@ def fit_axis(
     """Fit `keys` of the axis's motor to its windows, starting from `start` (else the
     config's values); `ramps`, an experiment's ramps up to break-away, place Ts first.
 
-    With Ts among the keys, first all of them on the first half of each window, with
-    difference steps wide enough to see through Ts's staircase and the stick events'
-    small jumps. Then, Ts held (where the first stage put it, else the config's), the
-    smooth rest on the whole windows with fine steps and tight tolerances: the first
-    stage leaves Tc and D traded against each other by a few tenths of a percent, and a
-    table at low speed shows that much.
+    From an experiment (a start and ramps given): Ts on the ramps alone and J on grids,
+    then the smooth ones (J, Tc, the gear ratio) by least squares from a few Stribeck
+    velocities, the best kept, then the Stribeck velocity and Ts on fine grids. Without
+    them (an older record), first all the keys with difference steps wide enough to see
+    through Ts's staircase and the stick events' small jumps. Then, Ts held, the smooth
+    rest with fine steps and tight tolerances: a table at low speed shows a few tenths of
+    a percent in Tc (its break-away pulse, a tenth of a percent in Ts).
     """
     motor = getattr(rig, axis).motor
     config = {key: float(getattr(motor, key)) for key in UNITS}
@@ -241,12 +247,33 @@ def fit_axis(
         # The residual is rough in Ts (each tick later the shaft lets go shifts all that
         # follows) and an inertia off by half finds a false minimum with Ts off by a few
         # percent: so first Ts on the ramps alone, at most the level that showed the
-        # joint moving, then J on a grid, then Ts again.
+        # joint moving, then J on a grid.
         for key, factors, where in (("Ts", TS_FACTORS, ramps), ("J", J_FACTORS, windows)):
             values[key], used = _scan(rig, axis, where, values, key, factors)
             calls += used
-        values["Ts"], used = _scan(rig, axis, ramps, values, "Ts", TS_FACTORS)
-        calls += used
+        # A Tc a few percent off drags a scan of the Stribeck velocity away, and the
+        # Stribeck velocity drags Tc: so the smooth ones from a few of it, Ts placed anew
+        # for each, and the best kept.
+        smooth = {key: COARSE_STEP[key] for key in keys if key not in ("Ts", "stribeck_velocity")}
+        best: tuple[float, dict[str, float]] | None = None
+        for factor in WS_STARTS if "stribeck_velocity" in keys else (1.0,):
+            trial = values | {"stribeck_velocity": values["stribeck_velocity"] * factor}
+            trial["Ts"], used = _scan(rig, axis, ramps, trial, "Ts", TS_AGAIN)
+            pinned = {key: trial[key] for key in ("Ts", "stribeck_velocity")}
+            stage = _solve(with_motor(rig, axis, pinned), axis, windows, trial, smooth, 1e-3)
+            calls += used + stage.calls
+            cost = float(stage.fun @ stage.fun)
+            if best is None or cost < best[0]:
+                best = (cost, trial | stage.values)
+        assert best is not None
+        values = best[1]
+        for key, factors, where in (
+            ("stribeck_velocity", FINER, windows),
+            ("Ts", TS_AGAIN, ramps),
+        ):
+            if key in keys:
+                values[key], used = _scan(rig, axis, where, values, key, factors)
+                calls += used
         values["Ts"] = max(values["Ts"], values["Tc"])
         # the grid's half step: the shaft lets go at a ramp tick
         errors["Ts"] = values["Ts"] * (1.0 - TS_FACTORS[1]) / 2.0

@@ -72,7 +72,9 @@ def show_fits(fits: Sequence[AxisFit], rig: RigConfig, console: Console) -> None
                 UNITS[key],
                 how,
             )
-        for key in (*HELD_KEYS, *(k for k in UNITS if k not in fit.values)):
+        for key in dict.fromkeys((*HELD_KEYS, *UNITS)):
+            if key in fit.values:
+                continue
             value = getattr(motor, key)
             if value is None:
                 continue
