@@ -127,7 +127,7 @@ def test_the_rig_file_is_the_rigs_own_with_a_header(identified: Identified) -> N
     text = identified.written.read_text()
     assert text.startswith("# identified.toml: ")
     assert str(identified.run_dir) in text.split("\n\n", 1)[0]
-    assert text.count("# identified, ± ") == 8
+    assert text.count("# identified, ± ") == 10
     checked = prctl("check-config", identified.written)
     assert checked.returncode == 0, checked.stderr
 
