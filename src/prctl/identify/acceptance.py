@@ -7,7 +7,8 @@ that work on that motor. Per plant: the command's wall time (a fresh process, vi
 time); the written values against the plant's *true effective* values (those that make the
 rig's model, with its R, Kt, Kb and D, show what the plant shows: `estimate`); PID moves
 with the written rig at `tune.landing.TARGETS` (A/D counts off the plan); feedforward moves
-there with the written rig and with a rig of the plant's true values (error per unit).
+there and at three longer moves with the written rig and with a rig of the plant's true
+values (error per unit).
 `scripts/identify_unknown_motor.py` prints these figures and the slow test asserts them:
 one computation.
 """
@@ -31,6 +32,9 @@ from prctl.tune.landing import TARGETS, Landing, land
 NOISE = 0.001
 IDENTIFY_SEED = 11
 MOVE_SEED = 1
+#: where the feedforward moves go: the PID's set points and three longer moves (whose
+#: tables from the printed tables' values land on the prototype, docs/design.md §5)
+FEEDFORWARD_TARGETS = (*TARGETS["prototype"], (0.3, 0.3), (-0.2, 0.25), (0.3, -0.2))
 #: the keys identify fits, compared against the true effective values
 KEYS = ("J", "Tc", "Ts", "gear_ratio", "stribeck_velocity")
 
@@ -131,7 +135,7 @@ def feedforward_moves(
         target: Feedforward(
             land(truth, url, target, "feedforward"), land(found, url, target, "feedforward")
         )
-        for target in TARGETS["prototype"]
+        for target in FEEDFORWARD_TARGETS
     }
 
 
