@@ -64,10 +64,12 @@ FINE_ITERATIONS = 10
 #: the grids `fit_axis` first places Ts (ramp ticks below the level the ramp stopped at)
 #: and then J on (the regression's J is low by up to half, `estimate`)
 TS_FACTORS = tuple(0.995**n for n in range(36))
-J_FACTORS = tuple(2.0 ** (n / 4) for n in range(-2, 9))
+J_FACTORS = tuple(2.0 ** (n / 3) for n in range(-1, 7))
 #: and the Stribeck velocity: held at the shaft, it sits at another joint speed when the
 #: effective gear ratio is not the gearbox's (by the held Kb's error, tens of percent)
 WS_STARTS = (0.6, 1.0, 1.6)
+#: evaluations (besides Jacobians) of the smooth ones from each: enough to tell the best
+START_ITERATIONS = 4
 #: the second rounds, about where the first put them
 TS_AGAIN = tuple(0.995**n for n in range(-4, 5))
 FINER = tuple(2.0 ** (n / 12) for n in range(-2, 3))
@@ -260,7 +262,9 @@ def fit_axis(
             trial = values | {"stribeck_velocity": values["stribeck_velocity"] * factor}
             trial["Ts"], used = _scan(rig, axis, ramps, trial, "Ts", TS_AGAIN)
             pinned = {key: trial[key] for key in ("Ts", "stribeck_velocity")}
-            stage = _solve(with_motor(rig, axis, pinned), axis, windows, trial, smooth, 1e-3)
+            stage = _solve(
+                with_motor(rig, axis, pinned), axis, windows, trial, smooth, 1e-3, START_ITERATIONS
+            )
             calls += used + stage.calls
             cost = float(stage.fun @ stage.fun)
             if best is None or cost < best[0]:

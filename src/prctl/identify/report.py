@@ -29,7 +29,7 @@ COMBINED = (
     ("Coulomb friction in volts Tc*R/Kt", "u_c", ("V", "V")),
     ("break-away in volts Ts*R/Kt", "u_s", ("V", "V")),
 )
-#: the motor keys a fit never frees (the table lists them as held)
+#: the motor keys the table lists as held where the fit did not free them
 HELD_KEYS = ("R", "Kt", "Kb", "D", "L", "stribeck_velocity")
 HELD_UNITS = {
     "R": "ohm",

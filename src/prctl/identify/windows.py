@@ -1,7 +1,10 @@
 """From run records to the windows the fit plays: which ticks, which D/A volts, which pot.
 
-An identify record names its segments in meta.json (`identify.segments`): each axis is
-fitted on its own ticks, from the pose the rig rested at just before them. An ordinary
+An identify record names its stretches in meta.json (`identify.stretches`): each axis is
+fitted on its own, each stretch's holds and its square apart, from the pose the rig rested
+at just before them; its ramps, up to just after break-away, are windows of their own for
+Ts. A record with segments only (before the excitation watched the joint) gives each axis
+its segment's ticks. An ordinary
 move (or any record without segments) gives both axes one window each over all the
 ticks whose D/A volts were written, from the recorded start pose; a move shows fewer of
 the motor's values (`fit.MOVE_KEYS`).
