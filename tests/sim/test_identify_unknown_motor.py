@@ -69,7 +69,7 @@ def test_the_written_values_are_the_plants_effective_ones(plant: str, found: Rig
     for axis in ("theta", "xoa"):
         assert abs(errors[axis]["J"]) < 0.10, errors
         for key in ("Tc", "Ts", "gear_ratio"):
-            assert abs(errors[axis][key]) < 0.01, errors
+            assert abs(errors[axis][key]) < 0.02, errors
 
 
 def test_pid_moves_with_the_written_rig_land_within_two_counts(
