@@ -70,6 +70,9 @@ J_FACTORS = tuple(2.0 ** (n / 3) for n in range(-1, 7))
 WS_STARTS = (0.6, 1.0, 1.6)
 #: evaluations (besides Jacobians) of the smooth ones from each: enough to tell the best
 START_ITERATIONS = 4
+#: how much less (a share of the squared residual) another Stribeck velocity must leave
+#: than the config's to be taken
+WS_MARGIN = 0.02
 #: the second rounds, about where the first put them
 TS_AGAIN = tuple(0.995**n for n in range(-4, 5))
 FINER = tuple(2.0 ** (n / 12) for n in range(-2, 3))
@@ -208,17 +211,21 @@ def _scan(
     values: Mapping[str, float],
     key: str,
     factors: Sequence[float],
+    margin: float = 0.0,
 ) -> tuple[float, int]:
     """The value of `key` among `factors` times its value in `values` whose residual over
-    `windows` is least (the others as in `values`), and the simulations it took."""
-    best, least = values[key], math.inf
+    `windows` is least (the others as in `values`), and the simulations it took; the
+    value as it was unless another is better by more than `margin` (a share)."""
+    best, least, kept = values[key], math.inf, math.inf
     for factor in factors:
         trial = dict(values) | {key: values[key] * factor}
         trial["Ts"] = max(trial["Ts"], trial["Tc"])
         cost = float(np.sum(residual_counts(with_motor(rig, axis, trial), windows) ** 2))
+        if factor == 1.0:
+            kept = cost
         if cost < least:
             best, least = trial[key], cost
-    return best, len(factors)
+    return (values[key] if kept <= least * (1.0 + margin) else best), len(factors)
 
 
 def fit_axis(
@@ -266,18 +273,24 @@ def fit_axis(
                 with_motor(rig, axis, pinned), axis, windows, trial, smooth, 1e-3, START_ITERATIONS
             )
             calls += used + stage.calls
-            cost = float(stage.fun @ stage.fun)
+            # the config's Stribeck velocity unless another shows clearly better
+            cost = float(stage.fun @ stage.fun) * (1.0 if factor == 1.0 else 1.0 + WS_MARGIN)
             if best is None or cost < best[0]:
                 best = (cost, trial | stage.values)
         assert best is not None
         values = best[1]
-        for key, factors, where in (
-            ("stribeck_velocity", FINER, windows),
-            ("Ts", TS_AGAIN, ramps),
+        for key, factors, where, margin in (
+            ("stribeck_velocity", FINER, windows, WS_MARGIN),
+            ("Ts", TS_AGAIN, ramps, 0.0),
         ):
             if key in keys:
-                values[key], used = _scan(rig, axis, where, values, key, factors)
+                values[key], used = _scan(rig, axis, where, values, key, factors, margin)
                 calls += used
+        if "stribeck_velocity" in keys:
+            # held in the last stage: where the pots barely show it (a high gearing puts
+            # it at joint speeds no experiment lingers at) least squares lets it wander to
+            # its bound, and a move's slow start shows that
+            errors["stribeck_velocity"] = values["stribeck_velocity"] * (FINER[3] - 1.0) / 2.0
         values["Ts"] = max(values["Ts"], values["Tc"])
         # the grid's half step: the shaft lets go at a ramp tick
         errors["Ts"] = values["Ts"] * (1.0 - TS_FACTORS[1]) / 2.0
@@ -285,8 +298,12 @@ def fit_axis(
         steps = {key: COARSE_STEP[key] for key in keys}
         coarse = _solve(rig, axis, windows, values, steps, 1e-3)
         values, errors, calls = values | coarse.values, coarse.errors, calls + coarse.calls
-    fixed = with_motor(rig, axis, {"Ts": max(values["Ts"], values["Tc"])})
-    steps = {key: FINE_STEP[key] for key in keys if key != "Ts"}
+    fixed = with_motor(
+        rig,
+        axis,
+        {"Ts": max(values["Ts"], values["Tc"]), "stribeck_velocity": values["stribeck_velocity"]},
+    )
+    steps = {key: FINE_STEP[key] for key in keys if key not in ("Ts", "stribeck_velocity")}
     fine = _solve(fixed, axis, windows, values, steps, 1e-6, FINE_ITERATIONS)
     values = {key: (values | fine.values)[key] for key in keys}
     errors = errors | fine.errors
