@@ -9,6 +9,7 @@ a board recorded) takes the same context, opens the same record and ends the sam
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from prctl.boards.base import Board
@@ -18,6 +19,7 @@ from prctl.records.meta import initial_meta
 from prctl.records.recording import Recording
 from prctl.records.schema import IdentifyMeta, Kind, Meta
 from prctl.runner.abort import AbortRequest
+from prctl.runner.control import ControlLaw
 from prctl.runner.move_types import MoveOptions, PlannedMove
 from prctl.runner.pacing import PacingChoice
 from prctl.runner.progress import ProgressCallback
@@ -40,8 +42,11 @@ class RunContext:
     kind: Kind = "move"
     identify: IdentifyMeta | None = None
     #: per table tick, where frozen pots mean a dead sensor (None: a move's rule,
-    #: see `SafetyMonitor`)
-    must_move: list[bool] | None = None
+    #: see `SafetyMonitor`; a function of the tick for a law that decides as it goes)
+    must_move: Sequence[bool] | Callable[[int], bool] | None = None
+    #: a law that reacts to its readings beyond a PID (the identification experiment's),
+    #: on a schedule as long as the table (None: the mode's law on the table)
+    law: ControlLaw | None = None
     #: who keeps the time, decided before the confirmation (None: the host, unasked)
     pacing: PacingChoice | None = None
 

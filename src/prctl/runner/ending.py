@@ -28,6 +28,7 @@ from prctl.records.schema import (
     RunStatus,
     SettleMeta,
 )
+from prctl.records.writer import json_ready
 from prctl.runner.abort import AbortRequest
 from prctl.runner.context import RunContext
 from prctl.runner.control import ControlLaw
@@ -157,7 +158,7 @@ def final_meta_of(
         "skipped_periods": played.skipped_periods,
         **figures,
     }
-    return final_meta(
+    meta = final_meta(
         record.meta,
         status=ending.status,
         reason=ending.reason,
@@ -174,6 +175,10 @@ def final_meta_of(
         problems=ending.problems,
         pacing=played.pacing,
     )
+    if ctx.identify is not None:
+        # as it stands at the end: an adaptive experiment's law fills it in as it plays
+        meta["identify"] = json_ready(ctx.identify)
+    return meta
 
 
 def _settle(rig: RigConfig, law: ControlLaw, status: RunStatus) -> SettleMeta | None:

@@ -31,7 +31,7 @@ from prctl.runner.ending import Ending, Played, final_meta_of
 from prctl.runner.loop import FixedRateLoop
 from prctl.runner.move_types import MoveOptions, PlannedMove, Prepared, RunResult, Target
 from prctl.runner.paced import TAIL_SAMPLES, BoardPacedPlayer
-from prctl.runner.pacing import choose_pacing
+from prctl.runner.pacing import REACTIVE_ON_HOST, choose_pacing
 from prctl.runner.progress import Progress, ProgressCallback
 from prctl.runner.rt import RtReport, fifo_only, realtime
 from prctl.runner.start import StartPose, measure_start
@@ -87,7 +87,10 @@ def run_table(
     planned = PlannedMove(start=start, table=table, target=prepared.target, mode=options.mode)
     # Decided before the question, so that a refusal (exit 2) leaves nothing to confirm.
     samples = table.trajectory.ticks + settle_ticks(rig) + TAIL_SAMPLES
-    pacing = choose_pacing(options.pacing, options.mode, board, rig.control.period, samples)
+    reacts = None if prepared.law is None else REACTIVE_ON_HOST
+    pacing = choose_pacing(
+        options.pacing, options.mode, board, rig.control.period, samples, reacts=reacts
+    )
     notify(Progress("planned", ticks=table.trajectory.ticks))
     if options.confirm is not None and not options.confirm(planned):
         raise MoveDeclinedError("move declined; nothing moved")
@@ -104,6 +107,7 @@ def run_table(
         kind=kind,
         identify=prepared.identify,
         must_move=prepared.must_move,
+        law=prepared.law,
         pacing=pacing,
     )
     return _play(ctx)
@@ -116,7 +120,7 @@ def _ignore(_progress: Progress) -> None:
 def _play(ctx: RunContext) -> RunResult:
     """The table on its player (the host's fixed-rate loop, or the board's clock) into
     the run's record."""
-    law = control_law(ctx.rig, ctx.planned.table, ctx.settle_ticks, ctx.options.mode)
+    law = ctx.law or control_law(ctx.rig, ctx.planned.table, ctx.settle_ticks, ctx.options.mode)
     board_paced = ctx.pacing is not None and ctx.pacing.used == "board"
     with ctx.open_record() as record:
         player: Player = (

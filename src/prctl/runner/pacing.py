@@ -21,6 +21,13 @@ PID_ON_HOST = (
 )
 
 
+#: why a run whose law reacts to its readings (identify's excitation) stays on the host
+REACTIVE_ON_HOST = (
+    "the identification experiment is host-paced only: its excitation decides each "
+    "output from the latest reading"
+)
+
+
 @dataclass(frozen=True)
 class PacingChoice:
     used: Literal["board", "host"]
@@ -39,17 +46,27 @@ def pid_refusal(requested: Pacing, mode: Mode) -> str | None:
 
 
 def choose_pacing(
-    requested: Pacing, mode: Mode, board: Board, period_s: float, samples: int
+    requested: Pacing,
+    mode: Mode,
+    board: Board,
+    period_s: float,
+    samples: int,
+    *,
+    reacts: str | None = None,
 ) -> PacingChoice:
     """The pacing a run uses; `ConfigError` (exit 2, nothing moved) when `board` pacing
-    was asked for and cannot be had."""
+    was asked for and cannot be had. `reacts`: why the run's own law must stay on the
+    host, when it decides its outputs from its readings."""
     refused = pid_refusal(requested, mode)
     if refused is not None:
         raise ConfigError(refused)
     if requested == "host":
         return PacingChoice("host", requested, "--pacing host")
-    if mode == "pid":
-        return PacingChoice("host", requested, PID_ON_HOST)
+    on_host = PID_ON_HOST if mode == "pid" else reacts
+    if on_host is not None:
+        if requested == "board":
+            raise ConfigError(f"--pacing board: {on_host}; use --pacing host or auto")
+        return PacingChoice("host", requested, on_host)
     cannot = board.pacing_refusal(period_s, samples)
     if cannot is None:
         why = "--pacing board" if requested == "board" else "the board can pace"
