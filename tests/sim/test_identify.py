@@ -354,19 +354,24 @@ def test_pid_with_the_identified_rig_lands_every_set_point_within_two_counts(
     assert all(m.worst_counts <= LANDED_COUNTS for m in moves.values()), moves
 
 
-def test_an_experiment_on_a_jammed_plant_exits_1_and_writes_nothing(tmp_path: Path) -> None:
-    jammed = tmp_path / "jammed.toml"  # damping 2 600 times the prototype's: it barely turns
+def test_an_experiment_on_a_plant_that_barely_turns_is_fitted_by_watching_it(
+    tmp_path: Path,
+) -> None:
+    # Damping 2 600 times the prototype's: the excitation that watches the joint raises
+    # its levels until the joint moves, and the fit's effective values describe it
+    # (issue 27), where the planned excitation of old left nothing the fit could use.
+    jammed = tmp_path / "jammed.toml"
     jammed.write_text(
         'description = "jammed"\n'
         '[theta.motor]\nD = "0.5 ozf*in/(rad/s)"\n'
         '[xoa.motor]\nD = "0.5 ozf*in/(rad/s)"\n'
     )
     result = identify(tmp_path, "prototype", str(jammed), NOISE, "seed=11")
-    assert result.returncode == 1, result.stderr
+    assert result.returncode == 0, result.stderr
     (run_dir,) = (tmp_path / "runs").iterdir()
-    line = one_error_line(result)
-    assert line.startswith(f"error: the experiment ran but its fit is not usable: {run_dir}: ")
-    assert "is not identified" in line and line.endswith("nothing written")
-    assert not (tmp_path / "identified.toml").exists()
-    assert not (run_dir / "identify.json").exists()
     assert meta(run_dir)["status"] == "completed"
+    assert (run_dir / "identify.json").is_file()
+    written = load_rig(str(tmp_path / "identified.toml"))
+    shipped = load_rig("prototype")
+    # the damping a 2 600-fold D adds is seen through the effective gear ratio
+    assert written.theta.motor.gear_ratio > shipped.theta.motor.gear_ratio

@@ -38,9 +38,13 @@ def test_a_read_only_runs_dir(tmp_path: Path) -> None:
 
 
 def test_a_runs_dir_too_deep_for_the_paths_of_a_run(tmp_path: Path) -> None:
+    # short enough to be a path itself (with a writer's temporary name: the check of
+    # every output path), too long for the run directory and the legacy files below it
     deep = tmp_path
-    while len(str(deep)) < 4000:
+    while len(str(deep)) < 3800:
         deep /= "d" * 200
+    deep /= "d" * (4060 - len(str(deep)) - 1)
+    assert len(str(deep)) == 4060
     assert "give a shorter --runs-dir" in refused(deep)
 
 
